@@ -1,0 +1,225 @@
+"""Code generation: one CSE pass per module, NumPy and C99 printers, Jinja2 templates.
+
+The derivation hands over :class:`~fivebar.derive.functions.FunctionSpec` objects. Here
+all their stage and output expressions go through a single ``sympy.cse`` call (so a
+subexpression shared by two functions is found once), then each function keeps the
+common subexpressions and stages it needs, in dependency order, with each guard right
+after the quantity it tests. Expressions are printed to strings per language; the
+templates receive only plain data (names, argument lists, assignment strings).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+
+import jinja2
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+from sympy.printing.numpy import NumPyPrinter
+
+from .functions import FunctionSpec
+from .kinematics import STATUS
+
+__all__ = ["CompiledFunction", "compile_module", "render", "count_operations"]
+
+
+@dataclass
+class Step:
+    """One line of a generated function body."""
+
+    kind: str  # "assign" or "guard"
+    symbol: sp.Symbol
+    expr: sp.Basic
+    status: str = ""
+
+
+@dataclass
+class CompiledFunction:
+    """A function after CSE: its ordered steps and its output entries."""
+
+    spec: FunctionSpec
+    steps: list[Step]
+    outputs: list[sp.Basic]
+    ops_before: int
+    ops_after: int
+    used_symbols: set
+
+
+def count_operations(exprs) -> int:
+    """Arithmetic and function operations in ``exprs`` (SymPy's count_ops)."""
+    return int(sum(sp.count_ops(e) for e in exprs))
+
+
+def compile_module(specs: list[FunctionSpec]) -> list[CompiledFunction]:
+    """Run one CSE over every expression of the module and split it back per function."""
+    flat: list[sp.Basic] = []
+    slots = []
+    for spec in specs:
+        stage_slots = []
+        for st in spec.stages:
+            stage_slots.append(len(flat))
+            flat.append(st.expr)
+        out_slots = []
+        for e in spec.output:
+            out_slots.append(len(flat))
+            flat.append(e)
+        slots.append((stage_slots, out_slots))
+    replacements, reduced = sp.cse(flat, symbols=sp.numbered_symbols("cse"), order="canonical")
+    repl = dict(replacements)
+    repl_rank = {s: k for k, (s, _) in enumerate(replacements)}
+    compiled = []
+    for spec, (stage_slots, out_slots) in zip(specs, slots):
+        stage_expr = {st.symbol: reduced[k] for st, k in zip(spec.stages, stage_slots)}
+        stage_rank = {st.symbol: k for k, st in enumerate(spec.stages)}
+        guards = {st.symbol: st.guard for st in spec.stages if st.guard is not None}
+        outputs = [reduced[k] for k in out_slots]
+        inputs = {s for a in spec.inputs for s in a.symbols} | {s.symbol for s in spec.scalars}
+
+        def deps(sym):
+            expr = stage_expr[sym] if sym in stage_expr else repl[sym]
+            found = set(expr.free_symbols)
+            if sym in guards:
+                found |= guards[sym].condition.free_symbols - {sym}
+            return found
+
+        def rank(sym):
+            return (0, stage_rank[sym]) if sym in stage_rank else (1, repl_rank.get(sym, -1))
+
+        # Transitive closure of what the outputs and the guards need.
+        needed: set = set()
+        todo = [s for e in outputs for s in e.free_symbols] + list(guards)
+        while todo:
+            s = todo.pop()
+            if s in needed or s in inputs:
+                continue
+            if s not in stage_expr and s not in repl:
+                raise AssertionError(f"{spec.name}: {s} is neither an input, a stage nor a CSE symbol")
+            needed.add(s)
+            todo.extend(deps(s))
+        steps: list[Step] = []
+        done: set = set()
+
+        alias: dict = {}  # CSE symbol -> the stage that is exactly that subexpression
+
+        def visit(sym):
+            if sym in done or sym in inputs:
+                return
+            done.add(sym)
+            expr = stage_expr[sym] if sym in stage_expr else repl[sym]
+            if sym in stage_expr and expr in repl and expr not in done:
+                # The whole stage is a shared subexpression: emit it once, under the stage's name.
+                done.add(expr)
+                alias[expr] = sym
+                expr = repl[expr]
+            for d in sorted(expr.free_symbols | (guards[sym].condition.free_symbols - {sym} if sym in guards else set()), key=rank):
+                visit(d)
+            steps.append(Step("assign", sym, expr))
+            if sym in guards:
+                for d in sorted(guards[sym].condition.free_symbols - {sym}, key=rank):
+                    visit(d)
+                steps.append(Step("guard", sym, guards[sym].condition, guards[sym].status))
+
+        for st in spec.stages:
+            if st.symbol in needed:
+                visit(st.symbol)
+        for e in outputs:
+            for s in sorted(e.free_symbols, key=rank):
+                visit(s)
+        for st in steps:
+            st.expr = st.expr.xreplace(alias)
+        outputs = [e.xreplace(alias) for e in outputs]
+        before = count_operations([st.expr for st in spec.stages if st.symbol in needed] + list(spec.output))
+        after = count_operations([s.expr for s in steps if s.kind == "assign"] + outputs)
+        used = set(inputs) & ({s for st in steps for s in st.expr.free_symbols} | {s for e in outputs for s in e.free_symbols})
+        compiled.append(CompiledFunction(spec, steps, outputs, before, after, used))
+    return compiled
+
+
+# --- Printers ---------------------------------------------------------------------------
+
+class _CPrinter(C99CodePrinter):
+    """C99 with small integer powers as products (exact, and no call to pow)."""
+
+    def _print_Pow(self, expr):
+        base, exp = expr.base, expr.exp
+        if exp.is_Integer and 1 < abs(int(exp)) <= 4:
+            b = self.parenthesize(base, sp.printing.precedence.PRECEDENCE["Mul"] + 1)
+            prod = "*".join([b] * abs(int(exp)))
+            return f"({prod})" if exp > 0 else f"(1.0/({prod}))"
+        if exp == -1:
+            return f"(1.0/{self.parenthesize(base, sp.printing.precedence.PRECEDENCE['Mul'] + 1)})"
+        return super()._print_Pow(expr)
+
+    def _print_sign(self, expr):
+        a = self._print(expr.args[0])
+        return f"((double)(({a}) > 0) - (double)(({a}) < 0))"
+
+
+class _NumPyPrinter(NumPyPrinter):
+    """NumPy with ``np.`` as the module name."""
+
+    def __init__(self):
+        super().__init__({"fully_qualified_modules": False})
+
+    def _module_format(self, fqn, register=True):
+        if fqn.startswith("numpy."):
+            return "np." + fqn[len("numpy."):]
+        return super()._module_format(fqn, register)
+
+
+def _c(expr) -> str:
+    return _CPrinter().doprint(expr)
+
+
+def _py(expr) -> str:
+    return _NumPyPrinter().doprint(expr)
+
+
+# --- Rendering --------------------------------------------------------------------------
+
+def _environment() -> jinja2.Environment:
+    loader = jinja2.FunctionLoader(
+        lambda name: resources.files("fivebar.templates").joinpath(name).read_text(encoding="utf-8"))
+    return jinja2.Environment(loader=loader, undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
+                              trim_blocks=True, lstrip_blocks=True)
+
+
+def function_data(cf: CompiledFunction, prefix: str) -> dict:
+    """Plain data of one compiled function for the templates (strings and numbers only)."""
+    spec = cf.spec
+    size = 1
+    for d in spec.output_shape:
+        size *= d
+    arrays = []
+    for a in spec.inputs:
+        arrays.append({
+            "name": a.name, "size": len(a.symbols), "doc": a.doc,
+            "unpack": [{"name": s.name, "index": k} for k, s in enumerate(a.symbols) if s in cf.used_symbols],
+        })
+    scalars = [{"name": s.name, "doc": s.doc, "used": s.symbol in cf.used_symbols} for s in spec.scalars]
+    steps = []
+    for st in cf.steps:
+        if st.kind == "assign":
+            steps.append({"kind": "assign", "name": st.symbol.name, "c": _c(st.expr), "py": _py(st.expr)})
+        else:
+            steps.append({"kind": "guard", "name": st.symbol.name, "c": _c(st.expr), "py": _py(st.expr),
+                          "status": st.status, "code": STATUS[st.status]})
+    outputs = []
+    for k, e in enumerate(cf.outputs):
+        idx = []
+        rest = k
+        for d in reversed(spec.output_shape):
+            idx.append(rest % d)
+            rest //= d
+        outputs.append({"flat": k, "index": ", ".join(str(i) for i in reversed(idx)), "c": _c(e), "py": _py(e)})
+    return {
+        "name": spec.name, "c_name": f"{prefix}_{spec.name}", "summary": spec.summary,
+        "arrays": arrays, "scalars": scalars, "steps": steps, "outputs": outputs,
+        "output_shape": list(spec.output_shape), "output_size": size, "output_doc": spec.output_doc,
+        "ops_before": cf.ops_before, "ops_after": cf.ops_after,
+    }
+
+
+def render(template: str, **data) -> str:
+    """Render ``templates/<template>`` with plain data."""
+    return _environment().get_template(template).render(**data)

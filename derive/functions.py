@@ -1,0 +1,127 @@
+"""What the generated modules compute: one :class:`FunctionSpec` per generated function.
+
+This is where the derivation meets code generation. Each spec names its inputs (arrays
+with their units and layout, scalar mode arguments), the staged intermediate quantities
+(with the guards that turn a closure failure or a singularity into a status code) and
+its output. The templates decide only how a function looks in NumPy or C.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from .kinematics import Stage, closure_point_stages, inverse_kinematics_stages, singular_tol
+from .reduction import reduced_model, trig_stages_from_angles, trig_stages_from_closure
+from .symbols import (ACTIVE, ACTIVE_RATES, FULL, FULL_RATES, PARAMETERS, TORQUES, a13,
+                      assembly, b, psi11, psi12, psi21, psi22, working1, working2, x_tool,
+                      y_tool)
+
+__all__ = ["ArrayInput", "ScalarInput", "FunctionSpec", "model_functions"]
+
+
+@dataclass(frozen=True)
+class ArrayInput:
+    """A per-state input array: ``name`` with entries ``symbols`` (layout), ``doc``."""
+
+    name: str
+    symbols: tuple[sp.Symbol, ...]
+    doc: str
+
+
+@dataclass(frozen=True)
+class ScalarInput:
+    """A scalar argument shared by the whole batch (a mode sign or a tolerance)."""
+
+    name: str
+    symbol: sp.Symbol
+    doc: str
+
+
+@dataclass
+class FunctionSpec:
+    """One generated function: ``output`` (a matrix) from ``inputs`` through ``stages``."""
+
+    name: str
+    summary: str
+    inputs: list[ArrayInput]
+    scalars: list[ScalarInput]
+    stages: list[Stage]
+    output: sp.Matrix
+    output_doc: str
+    output_shape: tuple[int, ...] = field(default=())
+
+    def __post_init__(self):
+        if not self.output_shape:
+            r, c = self.output.shape
+            self.output_shape = (r,) if c == 1 else (r, c)
+
+
+P = ArrayInput("p", PARAMETERS, "physical parameters, see PARAMETER_NAMES (SI: m, kg, kg*m^2, m/s^2)")
+Q = ArrayInput("q", ACTIVE, "active angles [psi11, psi21], rad")
+QD = ArrayInput("qd", ACTIVE_RATES, "active rates [dpsi11, dpsi21], rad/s")
+TAU = ArrayInput("tau", TORQUES, "active joint torques [tau11, tau21], N*m")
+QT = ArrayInput("qt", FULL, "full coordinates [psi11, psi21, psi12, psi22] (eq 5.31), rad")
+QTD = ArrayInput("qtd", FULL_RATES, "full rates [dpsi11, dpsi21, dpsi12, dpsi22], rad/s")
+X = ArrayInput("x", (x_tool, y_tool), "tool point [x, y] in the base frame, m")
+ASSEMBLY = ScalarInput("assembly", assembly, "assembly mode, +1 or -1 (side of the closure point)")
+TOL = ScalarInput("singular_tol", singular_tol, "refuse |sin(angle between links 13 and 23)| below this")
+W1 = ScalarInput("working1", working1, "working mode of chain 1, +1 or -1")
+W2 = ScalarInput("working2", working2, "working mode of chain 2, +1 or -1")
+
+
+def _col(*entries) -> sp.Matrix:
+    return sp.Matrix(entries)
+
+
+def model_functions(variant: str = "physical") -> list[FunctionSpec]:
+    """The functions of the generated model module of ``variant``, in output order."""
+    red = reduced_model(variant)
+    closure = closure_point_stages()
+    closure_s = closure_point_stages(with_singularity=True)
+    from_closure = trig_stages_from_closure()
+    from_angles = trig_stages_from_angles()
+    S = lambda n: sp.Symbol(n, real=True)  # noqa: E731
+    # The closure point from the stages, and the tool point b beyond it along link 13.
+    e1x = sp.Symbol("a11", real=True) + sp.Symbol("a12", real=True) * S("c11")
+    e1y = sp.Symbol("a12", real=True) * S("s11")
+    tool = _col(e1x + S("r13x") * (1 + b / a13), e1y + S("r13y") * (1 + b / a13))
+    reduced_stages = closure_s + from_closure + red.gamma_stages
+    with_rates = reduced_stages + red.gamma_dot_stages
+    ik = inverse_kinematics_stages()
+
+    fns = [
+        FunctionSpec("passive_angles", "Passive angles [psi12, psi22] from the active ones (closed form).",
+                     [Q, P], [ASSEMBLY], closure, _col(psi12, psi22), "[psi12, psi22], rad, in (-pi, pi]"),
+        FunctionSpec("full_coordinates", "Full coordinates q~ from the active angles.",
+                     [Q, P], [ASSEMBLY], closure, _col(psi11, psi21, psi12, psi22),
+                     "[psi11, psi21, psi12, psi22], rad"),
+        FunctionSpec("tool_position", "Tool point (eq 4.35): closure point plus b along link 13.",
+                     [Q, P], [ASSEMBLY], closure, tool, "[x, y] in the base frame, m"),
+        FunctionSpec("inverse_kinematics", "Full coordinates and assembly mode that put the tool at x.",
+                     [X, P], [W1, W2], ik, _col(psi11, psi21, psi12, psi22, S("assembly_out")),
+                     "[psi11, psi21, psi12, psi22] in rad, then the assembly mode (+1 or -1) of the solution"),
+        FunctionSpec("full_inertia", "Full inertia matrix M~(q~) (eq 5.42), row-major.",
+                     [QT, P], [], from_angles, red.full_inertia, "4x4, kg*m^2"),
+        FunctionSpec("full_coriolis", "Full Coriolis matrix C~(q~, q~') in Christoffel form, row-major.",
+                     [QT, QTD, P], [], from_angles, red.full_coriolis, "4x4, kg*m^2/s"),
+        FunctionSpec("full_gravity", "Full gravity vector G~(q~) = dV/dq~.",
+                     [QT, P], [], from_angles, red.full_gravity, "4, N*m"),
+        FunctionSpec("constraint_jacobian", "Jacobian of the loop closure d lambda / d q~ (eqs 5.49, 5.55).",
+                     [QT, P], [], from_angles, red.constraint_jacobian, "2x4, m/rad"),
+        FunctionSpec("gamma", "gamma (eq 5.61): q~' = gamma q'.",
+                     [Q, P], [ASSEMBLY, TOL], reduced_stages, red.gamma, "4x2, dimensionless"),
+        FunctionSpec("gamma_dot_qd", "gamma' q': the velocity-product part of q~'' = gamma q'' + gamma' q'.",
+                     [Q, QD, P], [ASSEMBLY, TOL], with_rates, red.gamma_dot * sp.Matrix(ACTIVE_RATES),
+                     "4, rad/s^2"),
+        FunctionSpec("reduced_inertia", "Reduced inertia M = gamma^T M~ gamma (eq 5.69), row-major.",
+                     [Q, P], [ASSEMBLY, TOL], reduced_stages, red.inertia, "2x2, kg*m^2"),
+        FunctionSpec("reduced_coriolis", "Reduced Coriolis matrix C (eq 5.70), row-major.",
+                     [Q, QD, P], [ASSEMBLY, TOL], with_rates, red.coriolis, "2x2, kg*m^2/s"),
+        FunctionSpec("reduced_gravity", "Reduced gravity G = gamma^T G~.",
+                     [Q, P], [ASSEMBLY, TOL], reduced_stages, red.gravity, "2, N*m"),
+        FunctionSpec("forward_dynamics", "Forward dynamics q'' = M^-1 (tau - C q' - G) (eq 5.72).",
+                     [Q, QD, TAU, P], [ASSEMBLY, TOL], with_rates + red.forward_dynamics_stages,
+                     red.forward_dynamics, "2, rad/s^2"),
+    ]
+    return fns

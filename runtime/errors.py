@@ -1,0 +1,101 @@
+"""Typed errors of fivebar.
+
+Every error a user can provoke is one of these; each carries what is needed to act on it
+(the offending configuration, the field, the allowed range) so that no NaN and no
+traceback from deep inside NumPy ever reaches the caller.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "FivebarError",
+    "DescriptionError",
+    "ConfigurationError",
+    "ClosureError",
+    "SingularityError",
+    "UnreachableError",
+    "StaleGeneratedCodeError",
+    "BackendError",
+    "CompilerNotFoundError",
+    "ModelNotAvailableError",
+]
+
+
+class FivebarError(Exception):
+    """Base class of every error raised by fivebar."""
+
+
+class DescriptionError(FivebarError, ValueError):
+    """A robot description file is missing a field, has a wrong type or an impossible value."""
+
+    def __init__(self, source: str, field: str, message: str):
+        self.source = source
+        self.field = field
+        super().__init__(f"{source}: {field}: {message}")
+
+
+class ConfigurationError(FivebarError, ValueError):
+    """A configuration (state) the model cannot evaluate.
+
+    Attributes
+    ----------
+    configuration : ndarray
+        The offending input (active angles in rad, or a tool point in m), the first one
+        of the batch that failed.
+    index : tuple
+        Its index in the batch (``()`` for a single state).
+    count : int
+        How many states of the batch failed for this reason.
+    """
+
+    reason = "invalid configuration"
+
+    def __init__(self, configuration, index=(), count=1, detail=""):
+        self.configuration = np.asarray(configuration, dtype=float).copy()
+        self.index = tuple(int(i) for i in index)
+        self.count = int(count)
+        where = f" at batch index {self.index}" if self.index else ""
+        more = f" ({self.count} states of the batch)" if self.count > 1 else ""
+        text = f"{self.reason}{where}{more}: {np.array2string(self.configuration, precision=6)}"
+        if detail:
+            text += f"; {detail}"
+        super().__init__(text)
+
+
+class ClosureError(ConfigurationError):
+    """The two chains cannot meet: these active angles are outside the workspace."""
+
+    reason = "the loop cannot close (active angles outside the workspace)"
+
+
+class SingularityError(ConfigurationError):
+    """The configuration is at or near a parallel (type II) singularity.
+
+    There links 13 and 23 are aligned, the passive rates are not determined by the
+    active ones and the reduced inertia diverges.
+    """
+
+    reason = "parallel singularity (links 13 and 23 aligned)"
+
+
+class UnreachableError(ConfigurationError):
+    """No configuration of the requested working mode puts the tool at this point."""
+
+    reason = "tool point unreachable in this working mode"
+
+
+class StaleGeneratedCodeError(FivebarError, RuntimeError):
+    """generated/ was made from other sources than the ones installed: run `make regenerate`."""
+
+
+class BackendError(FivebarError, RuntimeError):
+    """The requested backend cannot be used."""
+
+
+class CompilerNotFoundError(BackendError):
+    """backend="c" was asked for, but no C compiler is available."""
+
+
+class ModelNotAvailableError(FivebarError, ValueError):
+    """The requested model variant has not been generated."""

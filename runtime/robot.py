@@ -1,0 +1,230 @@
+"""`Robot`: the public face of a generated five-bar model.
+
+    from fivebar.runtime import Robot
+    robot = Robot.default()                     # embedded Quanser 2-DOF description
+    q = robot.inverse_kinematics([0.05, 0.17])  # tool point (m) -> active angles (rad)
+    qdd = robot.forward_dynamics(q, [0, 0], [0.01, 0])
+
+Everything is SI (m, rad, kg, N*m, s) with active angles ordered [psi11, psi21]. Every
+method accepts a single state or any leading batch shape. A state outside the workspace,
+at a parallel singularity or unreachable raises a typed error carrying the first
+offending configuration; no NaN is ever returned.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .backend import load_backend
+from .description import PARAMETER_ORDER, Parameters, load_description
+from .errors import ClosureError, SingularityError, UnreachableError
+
+__all__ = ["Robot", "DEFAULT_SINGULAR_TOL"]
+
+#: States with |sin(angle between links 13 and 23)| below this are refused as singular.
+DEFAULT_SINGULAR_TOL = 1e-4
+
+_STATUS_ERRORS = {1: ClosureError, 2: SingularityError, 3: UnreachableError}
+
+
+def _states(value, size: int, name: str, what: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers with shape (..., {size}) ({what}), got {value!r}") from None
+    if arr.ndim == 0 or arr.shape[-1] != size:
+        raise ValueError(f"{name} must have shape (..., {size}) ({what}), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise ValueError(f"{name} must be finite ({what}); got {arr[tuple(bad)]} at index {tuple(int(i) for i in bad)}")
+    return arr
+
+
+def _sign(value, name: str) -> int:
+    if value not in (1, -1) or isinstance(value, bool):
+        raise ValueError(f"{name} must be +1 or -1, got {value!r}")
+    return int(value)
+
+
+class Robot:
+    """A five-bar robot: its parameters, a model variant and a backend.
+
+    Parameters
+    ----------
+    parameters : Parameters
+        Validated description (see :func:`fivebar.runtime.description.load_description`).
+    backend : {"auto", "c", "numpy"}
+        "auto" compiles the generated C and falls back to NumPy (one warning) without a compiler.
+    model : {"physical"}
+        Model variant: "physical" is rigid-body kinetic energy for every link.
+    assembly : {+1, -1}, optional
+        Assembly mode (side of the closure point); default from the description.
+    working_mode : (+1|-1, +1|-1), optional
+        Working mode of each chain for the inverse kinematics; default from the description.
+    singular_tol : float
+        Refuse states with |sin(angle between links 13 and 23)| below this.
+    """
+
+    def __init__(self, parameters: Parameters, backend: str = "auto", model: str = "physical",
+                 assembly: int | None = None, working_mode=None, singular_tol: float = DEFAULT_SINGULAR_TOL):
+        if not isinstance(parameters, Parameters):
+            raise TypeError(f"parameters must be a fivebar Parameters object, got {type(parameters).__name__}")
+        self.parameters = parameters
+        self.model = model
+        self._backend = load_backend(backend, model)
+        names = tuple(self._backend.module.PARAMETER_NAMES)
+        if names != PARAMETER_ORDER:
+            raise RuntimeError(f"generated parameter order {names} differs from the runtime's {PARAMETER_ORDER}")
+        self._p = np.array(parameters.vector(names), dtype=np.float64)
+        self.assembly = _sign(parameters.assembly if assembly is None else assembly, "assembly")
+        wm = parameters.working if working_mode is None else tuple(working_mode)
+        if len(wm) != 2:
+            raise ValueError(f"working_mode must be a pair of signs (+1 or -1), got {working_mode!r}")
+        self.working_mode = (_sign(wm[0], "working_mode[0]"), _sign(wm[1], "working_mode[1]"))
+        if not (np.isfinite(singular_tol) and 0 < singular_tol < 1):
+            raise ValueError(f"singular_tol must be in (0, 1), got {singular_tol!r}")
+        self.singular_tol = float(singular_tol)
+
+    # --- construction -----------------------------------------------------------------
+
+    @classmethod
+    def default(cls, backend: str = "auto", model: str = "physical", gravity=None, **kwargs) -> "Robot":
+        """The embedded Quanser 2-DOF description. ``gravity``: (gx, gy) m/s^2, base frame."""
+        return cls.from_file(None, backend=backend, model=model, gravity=gravity, **kwargs)
+
+    @classmethod
+    def from_file(cls, path, backend: str = "auto", model: str = "physical", gravity=None, **kwargs) -> "Robot":
+        """A robot from a TOML description file (see robots/quanser_2dof.toml)."""
+        params = load_description(Path(path) if path is not None else None)
+        if gravity is not None:
+            params = params.with_gravity(gravity)
+        return cls(params, backend=backend, model=model, **kwargs)
+
+    @property
+    def backend(self) -> str:
+        """The backend in use: "c" or "numpy"."""
+        return self._backend.name
+
+    @property
+    def gravity(self) -> tuple[float, float]:
+        return (self.parameters.gx, self.parameters.gy)
+
+    def __repr__(self) -> str:
+        return (f"Robot({self.parameters.name!r}, model={self.model!r}, backend={self.backend!r}, "
+                f"assembly={self.assembly:+d}, working_mode={self.working_mode}, gravity={self.gravity})")
+
+    # --- plumbing -----------------------------------------------------------------------
+
+    def _call(self, name: str, arrays, scalars, primary: np.ndarray):
+        out, status = self._backend.function(name)(*arrays, self._p, *scalars)
+        if np.any(status):
+            bad = status != 0
+            first = tuple(int(i) for i in np.argwhere(bad)[0]) if status.ndim else ()
+            code = int(status[first]) if status.ndim else int(status)
+            config = np.broadcast_to(primary, status.shape + primary.shape[-1:])[first]
+            detail = ""
+            if code == 2:
+                detail = f"singular_tol = {self.singular_tol:g}"
+            raise _STATUS_ERRORS.get(code, ClosureError)(config, first, int(np.count_nonzero(bad)), detail)
+        return out
+
+    def _reduced_scalars(self):
+        return (float(self.assembly), self.singular_tol)
+
+    # --- kinematics ---------------------------------------------------------------------
+
+    def passive_angles(self, q) -> np.ndarray:
+        """(..., 2) active angles [psi11, psi21] (rad) -> (..., 2) passive [psi12, psi22] (rad)."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        return self._call("passive_angles", (q,), (float(self.assembly),), q)
+
+    def full_coordinates(self, q) -> np.ndarray:
+        """(..., 2) active -> (..., 4) full coordinates [psi11, psi21, psi12, psi22] (rad)."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        return self._call("full_coordinates", (q,), (float(self.assembly),), q)
+
+    def tool_position(self, q) -> np.ndarray:
+        """(..., 2) active angles (rad) -> (..., 2) tool point [x, y] in the base frame (m)."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        return self._call("tool_position", (q,), (float(self.assembly),), q)
+
+    def inverse_kinematics(self, p, working_mode=None, full: bool = False) -> np.ndarray:
+        """(..., 2) tool point [x, y] (m) -> (..., 2) active angles (rad), or (..., 4) with ``full``.
+
+        ``working_mode`` (+1|-1, +1|-1) overrides the robot's. Raises UnreachableError
+        when no configuration of that working mode puts the tool there.
+        """
+        out = self.inverse_kinematics_with_assembly(p, working_mode)[0]
+        return out if full else out[..., :2]
+
+    def inverse_kinematics_with_assembly(self, p, working_mode=None):
+        """Like :meth:`inverse_kinematics` (full), plus the assembly mode (..., ) of each solution."""
+        x = _states(p, 2, "p", "tool point [x, y] in m")
+        wm = self.working_mode if working_mode is None else (_sign(working_mode[0], "working_mode[0]"),
+                                                             _sign(working_mode[1], "working_mode[1]"))
+        out = self._call("inverse_kinematics", (x,), (float(wm[0]), float(wm[1])), x)
+        return out[..., :4], out[..., 4].astype(int)
+
+    def constraint_jacobian(self, qt) -> np.ndarray:
+        """(..., 4) full coordinates -> (..., 2, 4) d lambda / d q~ (eq 5.55, rows 1-2)."""
+        qt = _states(qt, 4, "qt", "full coordinates [psi11, psi21, psi12, psi22] in rad")
+        return self._call("constraint_jacobian", (qt,), (), qt)
+
+    def gamma(self, q) -> np.ndarray:
+        """(..., 2) active angles -> (..., 4, 2) gamma with q~' = gamma q' (eq 5.61)."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        return self._call("gamma", (q,), self._reduced_scalars(), q)
+
+    def gamma_dot_qd(self, q, qd) -> np.ndarray:
+        """(..., 2), (..., 2) -> (..., 4) gamma' q' (rad/s^2): q~'' = gamma q'' + gamma' q'."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        qd = _states(qd, 2, "qd", "active rates in rad/s")
+        return self._call("gamma_dot_qd", (q, qd), self._reduced_scalars(), q)
+
+    # --- dynamics -----------------------------------------------------------------------
+
+    def full_inertia(self, qt) -> np.ndarray:
+        """(..., 4) full coordinates -> (..., 4, 4) M~ (kg m^2)."""
+        qt = _states(qt, 4, "qt", "full coordinates [psi11, psi21, psi12, psi22] in rad")
+        return self._call("full_inertia", (qt,), (), qt)
+
+    def full_coriolis(self, qt, qtd) -> np.ndarray:
+        """(..., 4), (..., 4) -> (..., 4, 4) C~ in Christoffel form (kg m^2/s)."""
+        qt = _states(qt, 4, "qt", "full coordinates in rad")
+        qtd = _states(qtd, 4, "qtd", "full rates in rad/s")
+        return self._call("full_coriolis", (qt, qtd), (), qt)
+
+    def full_gravity(self, qt) -> np.ndarray:
+        """(..., 4) -> (..., 4) G~ = dV/dq~ (N m)."""
+        qt = _states(qt, 4, "qt", "full coordinates in rad")
+        return self._call("full_gravity", (qt,), (), qt)
+
+    def reduced_inertia(self, q) -> np.ndarray:
+        """(..., 2) active angles -> (..., 2, 2) reduced inertia M (kg m^2), eq 5.69."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        return self._call("reduced_inertia", (q,), self._reduced_scalars(), q)
+
+    def reduced_coriolis(self, q, qd) -> np.ndarray:
+        """(..., 2), (..., 2) -> (..., 2, 2) reduced Coriolis matrix C (kg m^2/s), eq 5.70."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        qd = _states(qd, 2, "qd", "active rates [dpsi11, dpsi21] in rad/s")
+        return self._call("reduced_coriolis", (q, qd), self._reduced_scalars(), q)
+
+    def reduced_gravity(self, q) -> np.ndarray:
+        """(..., 2) active angles -> (..., 2) reduced gravity torques G (N m)."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        return self._call("reduced_gravity", (q,), self._reduced_scalars(), q)
+
+    def forward_dynamics(self, q, qd, tau) -> np.ndarray:
+        """(..., 2) q (rad), qd (rad/s), tau (N m) -> (..., 2) q'' (rad/s^2), eq 5.72 plus gravity."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        qd = _states(qd, 2, "qd", "active rates [dpsi11, dpsi21] in rad/s")
+        tau = _states(tau, 2, "tau", "active joint torques [tau11, tau21] in N m")
+        return self._call("forward_dynamics", (q, qd, tau), self._reduced_scalars(), q)
+
+    def kinetic_energy(self, q, qd) -> np.ndarray:
+        """(..., 2), (..., 2) -> (...,) kinetic energy 1/2 q'^T M q' (J)."""
+        qd = _states(qd, 2, "qd", "active rates in rad/s")
+        M = self.reduced_inertia(q)
+        return 0.5 * np.einsum("...i,...ij,...j->...", qd, M, qd)
