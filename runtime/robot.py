@@ -116,8 +116,13 @@ class Robot:
 
     # --- plumbing -----------------------------------------------------------------------
 
-    def _call(self, name: str, arrays, scalars, primary: np.ndarray):
+    def _call(self, name: str, arrays, scalars, primary: np.ndarray, masked: bool = False):
         out, status = self._backend.function(name)(*arrays, self._p, *scalars)
+        if masked:
+            # Failed states are masked (never NaN): the mask spans each state's entries.
+            out = np.where((status != 0).reshape(status.shape + (1,) * (out.ndim - status.ndim)), 0.0, out)
+            mask = np.broadcast_to((status != 0).reshape(status.shape + (1,) * (out.ndim - status.ndim)), out.shape)
+            return np.ma.masked_array(out, mask=mask)
         if np.any(status):
             bad = status != 0
             first = tuple(int(i) for i in np.argwhere(bad)[0]) if status.ndim else ()
@@ -144,26 +149,30 @@ class Robot:
         q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
         return self._call("full_coordinates", (q,), (float(self.assembly),), q)
 
-    def tool_position(self, q) -> np.ndarray:
-        """(..., 2) active angles (rad) -> (..., 2) tool point [x, y] in the base frame (m)."""
-        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
-        return self._call("tool_position", (q,), (float(self.assembly),), q)
+    def tool_position(self, q, masked: bool = False) -> np.ndarray:
+        """(..., 2) active angles (rad) -> (..., 2) tool point [x, y] in the base frame (m).
 
-    def inverse_kinematics(self, p, working_mode=None, full: bool = False) -> np.ndarray:
+        With ``masked``, states outside the workspace are masked instead of raising.
+        """
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        return self._call("tool_position", (q,), (float(self.assembly),), q, masked=masked)
+
+    def inverse_kinematics(self, p, working_mode=None, full: bool = False, masked: bool = False) -> np.ndarray:
         """(..., 2) tool point [x, y] (m) -> (..., 2) active angles (rad), or (..., 4) with ``full``.
 
         ``working_mode`` (+1|-1, +1|-1) overrides the robot's. Raises UnreachableError
-        when no configuration of that working mode puts the tool there.
+        when no configuration of that working mode puts the tool there; with ``masked``
+        returns a masked array instead, unreachable points masked (for workspace maps).
         """
-        out = self.inverse_kinematics_with_assembly(p, working_mode)[0]
+        out = self.inverse_kinematics_with_assembly(p, working_mode, masked=masked)[0]
         return out if full else out[..., :2]
 
-    def inverse_kinematics_with_assembly(self, p, working_mode=None):
-        """Like :meth:`inverse_kinematics` (full), plus the assembly mode (..., ) of each solution."""
+    def inverse_kinematics_with_assembly(self, p, working_mode=None, masked: bool = False):
+        """Like :meth:`inverse_kinematics` (full), plus the assembly mode (...,) of each solution."""
         x = _states(p, 2, "p", "tool point [x, y] in m")
         wm = self.working_mode if working_mode is None else (_sign(working_mode[0], "working_mode[0]"),
                                                              _sign(working_mode[1], "working_mode[1]"))
-        out = self._call("inverse_kinematics", (x,), (float(wm[0]), float(wm[1])), x)
+        out = self._call("inverse_kinematics", (x,), (float(wm[0]), float(wm[1])), x, masked=masked)
         return out[..., :4], out[..., 4].astype(int)
 
     def constraint_jacobian(self, qt) -> np.ndarray:

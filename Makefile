@@ -1,0 +1,41 @@
+# fivebar -- every target works on a fresh clone: the first one run creates .venv and
+# installs the project into it from its own files (pyproject.toml).
+PYTHON ?= python3
+VENV   := .venv
+VPY    := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+OUT    ?= out/demo
+
+.PHONY: help venv regenerate check-generated test bench demo clean
+
+help:
+	@echo "make demo             the main job: the thesis experiment on the emulated rig (writes $(OUT))"
+	@echo "make test             the test suite"
+	@echo "make regenerate       derive the models and rewrite generated/"
+	@echo "make check-generated  fail when generated/ differs from a fresh regeneration"
+	@echo "make bench            benchmarks; figures written to bench/results.json"
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	@touch $(STAMP)
+
+venv: $(STAMP)
+
+regenerate: $(STAMP)
+	$(VPY) -m fivebar.derive.regenerate
+
+check-generated: $(STAMP)
+	$(VPY) -m fivebar.derive.regenerate --check
+
+test: $(STAMP)
+	$(VPY) -m pytest -q
+
+bench: $(STAMP)
+	$(VPY) bench/run.py --out bench/results.json
+
+demo: $(STAMP)
+	$(VENV)/bin/fivebar demo --out $(OUT)
+
+clean:
+	rm -rf $(VENV) out .pytest_cache
