@@ -1,0 +1,128 @@
+"""Generated code: deterministic, stamped, warning-free C99 without heap, loadable."""
+import os
+import re
+import shutil
+import subprocess
+import sys
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fivebar.runtime import Robot, StaleGeneratedCodeError
+from fivebar.runtime import backend as backend_mod
+from fivebar.runtime.errors import CompilerNotFoundError, ModelNotAvailableError
+from fivebar.runtime.provenance import inputs_hash
+
+from reference import sample_states
+
+GENERATED = Path(str(resources.files("fivebar.generated")))
+CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
+needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+
+
+def test_generation_is_deterministic_under_any_hash_seed(tmp_path):
+    """A fresh generation, in a process with another hash seed, equals generated/ byte for byte."""
+    code = ("import sys, json; from fivebar.derive.regenerate import generate; "
+            "json.dump(generate(quiet=True), sys.stdout)")
+    texts = []
+    for seed in ("1", "4242"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        texts.append(out.stdout)
+    assert texts[0] == texts[1]
+    import json
+    files = json.loads(texts[0])
+    for name, text in files.items():
+        assert (GENERATED / name).read_text(encoding="utf-8") == text, f"generated/{name} is stale: make regenerate"
+
+
+def test_headers_name_inputs_and_hash():
+    h = inputs_hash()
+    for name in ("physical_model.py", "physical_model.c", "physical_model.h", "opcount.md"):
+        head = (GENERATED / name).read_text(encoding="utf-8")[:4000]
+        assert f"Inputs hash (SHA-256 over the files below): {h}" in head
+        assert "robots/quanser_2dof.toml" in head and "derive/reduction.py" in head
+        assert "templates/c_source.c.j2" in head and "SymPy 1.14.0" in head
+
+
+def test_c_has_no_heap_and_inputs_are_const():
+    src = (GENERATED / "physical_model.c").read_text()
+    assert not re.search(r"\b(malloc|calloc|realloc|free|alloca)\s*\(", src)
+    for sig in re.findall(r"^int fivebar_\w+\((.*)\)$", src, flags=re.M):
+        args = [a.strip() for a in sig.split(",")]
+        assert all(a.startswith("const double") for a in args if re.search(r"\w+\[\d+\]", a) and "out[" not in a)
+
+
+@needs_cc
+def test_c_compiles_warning_free(tmp_path):
+    src = GENERATED / "physical_model.c"
+    proc = subprocess.run(["cc", *CFLAGS, "-c", str(src), "-o", str(tmp_path / "m.o")], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+
+
+@needs_cc
+def test_standalone_c_program_against_the_header(tmp_path, robot, rng):
+    exe = tmp_path / "standalone"
+    cmd = ["cc", *CFLAGS, "-I", str(GENERATED), str(Path(__file__).parent / "c" / "standalone.c"),
+           str(GENERATED / "physical_model.c"), "-o", str(exe), "-lm"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    q, qd, tau = sample_states(robot, 50, rng)
+    q[-1] = [np.pi, 0.0]  # outside the workspace: status 1
+    lines = "\n".join(" ".join(repr(float(v)) for v in row) for row in np.hstack([q, qd, tau]))
+    run = subprocess.run([str(exe)], input=lines, capture_output=True, text=True, check=True)
+    rows = np.array([[float(v) for v in line.split()] for line in run.stdout.splitlines()])
+    assert rows.shape == (50, 9)
+    assert rows[-1, 0] == 1 and np.all(rows[:-1, 0] == 0)
+    ok = slice(0, 49)
+    rn = Robot(robot.parameters, backend="numpy")
+    assert np.allclose(rows[ok, 1:3], rn.tool_position(q[ok]), rtol=1e-12, atol=1e-15)
+    assert np.allclose(rows[ok, 3:7], rn.reduced_inertia(q[ok]).reshape(-1, 4), rtol=1e-12, atol=1e-18)
+    assert np.allclose(rows[ok, 7:9], rn.forward_dynamics(q[ok], qd[ok], tau[ok]), rtol=1e-11, atol=1e-12)
+
+
+def test_stale_generated_code_is_refused(monkeypatch):
+    backend_mod.generated_module.cache_clear()
+    monkeypatch.setattr(backend_mod, "_current_hash", lambda: "0" * 64)
+    try:
+        with pytest.raises(StaleGeneratedCodeError, match="make regenerate"):
+            Robot.default(backend="numpy")
+    finally:
+        backend_mod.generated_module.cache_clear()
+
+
+def test_no_compiler(monkeypatch, tmp_path):
+    monkeypatch.setenv("PATH", str(tmp_path))
+    monkeypatch.delenv("CC", raising=False)
+    monkeypatch.setenv("FIVEBAR_CACHE_DIR", str(tmp_path / "cache"))
+    with pytest.raises(CompilerNotFoundError, match="needs a C compiler"):
+        Robot.default(backend="c")
+    monkeypatch.setattr(backend_mod, "_warned_fallback", False)
+    with pytest.warns(RuntimeWarning, match="C backend unavailable, using NumPy"):
+        r = Robot.default(backend="auto")
+    assert r.backend == "numpy"
+
+
+def test_compiled_library_is_cached_by_hash(monkeypatch, tmp_path):
+    monkeypatch.setenv("FIVEBAR_CACHE_DIR", str(tmp_path))
+    first = backend_mod.compile_library("physical")
+    assert first.parent == tmp_path and inputs_hash()[:16] in first.name
+    mtime = first.stat().st_mtime_ns
+    assert backend_mod.compile_library("physical") == first and first.stat().st_mtime_ns == mtime
+
+
+def test_unknown_model_and_backend():
+    with pytest.raises(ModelNotAvailableError, match="thesis.*appendix diff"):
+        Robot.default(model="thesis")
+    with pytest.raises(ValueError, match="backend must be one of auto, c, numpy"):
+        Robot.default(backend="fortran")
+
+
+def test_opcount_report_lists_every_function():
+    text = (GENERATED / "opcount.md").read_text()
+    import fivebar.generated.physical_model as m
+    for name in m.FUNCTIONS:
+        row = re.search(rf"\| physical \| `{name}` \| (\d+) \| (\d+) \|", text)
+        assert row, name
