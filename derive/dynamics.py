@@ -31,9 +31,12 @@ from .symbols import (CHAINS, FULL, FULL_RATES, gx, gy)
 
 __all__ = ["FullModel", "full_model", "VARIANTS"]
 
-#: Model variants that can be derived. ``thesis`` (Appendix A as printed) joins once the
-#: appendix diff has established which kinetic energy Appendix A encodes.
-VARIANTS = ("physical",)
+#: Model variants. ``physical``: rigid-body kinetic energy, Christoffel C~. ``thesis``: the
+#: M~ and C~ of Appendix A as printed -- what the appendix diff (derive/appendix) found
+#: them to encode: each distal link's rotational energy taken with its *relative* rate,
+#: 1/2 I_G psi_i2'^2 (eq 5.35 without its second m a_i3g^2), and C~ collected from the
+#: expanded Lagrange equations with each product q'_a q'_b (a <= b) put in column a.
+VARIANTS = ("physical", "thesis")
 
 
 @dataclass(frozen=True)
@@ -52,8 +55,13 @@ class FullModel:
     gravity: sp.Matrix
 
 
-def _bodies():
-    """Frames, points and rigid bodies of the mechanism; returns (N, O, bodies, to_plain)."""
+def _bodies(variant: str = "physical"):
+    """Frames, points and rigid bodies of the mechanism; returns (N, O, bodies, to_plain).
+
+    In the ``thesis`` variant the distal links' inertia is attached to a frame turned by
+    the relative angle psi_i2 from the base frame, so their rotational energy is
+    1/2 I_G psi_i2'^2 (the reading of Appendix A); the centres of mass move as in reality.
+    """
     t = me.dynamicsymbols._t
     q = me.dynamicsymbols("psi11 psi21 psi12 psi22")
     qd = [qi.diff(t) for qi in q]
@@ -73,9 +81,10 @@ def _bodies():
         g_dist = elbow.locatenew(f"G{i}3", c["c3"] * distal.x)
         for p, frame, origin in ((elbow, proximal, base), (g_prox, proximal, base), (g_dist, distal, elbow)):
             p.v2pt_theory(origin, N, frame)
+        spin = distal if variant == "physical" else N.orientnew(f"R{i}3", "Axis", (q2, N.z))
         for name, frame, com, mass, inertia in (
             (f"link{i}2", proximal, g_prox, c["m2"], c["I2"]),
-            (f"link{i}3", distal, g_dist, c["m3"], c["I3"]),
+            (f"link{i}3", spin, g_dist, c["m3"], c["I3"]),
         ):
             central = me.inertia(frame, 0, 0, inertia)  # planar: only I_zz about the centre of mass
             bodies.append(me.RigidBody(name, com, frame, mass, (central, com)))
@@ -104,12 +113,32 @@ def christoffel_coriolis(inertia: sp.Matrix, coords, rates) -> sp.Matrix:
     return C
 
 
+def collected_coriolis(inertia: sp.Matrix, coords, rates) -> sp.Matrix:
+    """The factorisation Appendix A uses: expand the velocity terms of Lagrange's
+    equations, sum_j C_kj q'_j, and put each monomial c q'_a q'_b (a <= b in the order
+    of q~) into column a as c q'_b. C q' is the same as with Christoffel symbols; the
+    matrix is not, and dM/dt - 2C is not skew-symmetric for it.
+    """
+    n = len(coords)
+    terms = christoffel_coriolis(inertia, coords, rates) * sp.Matrix(rates)
+    C = sp.zeros(n, n)
+    for k in range(n):
+        poly = sp.Poly(sp.expand(terms[k]), *rates)
+        for monom, coeff in poly.terms():
+            idx = [i for i, e in enumerate(monom) for _ in range(e)]
+            if len(idx) != 2:
+                raise AssertionError(f"velocity term of degree {len(idx)} in row {k}")
+            a, b = sorted(idx)
+            C[k, a] += coeff * rates[b]
+    return C.applyfunc(sp.expand)
+
+
 @lru_cache(maxsize=None)
 def full_model(variant: str = "physical") -> FullModel:
     """Derive the full model of the given variant."""
     if variant not in VARIANTS:
         raise ValueError(f"unknown model variant {variant!r}; derivable: {', '.join(VARIANTS)}")
-    N, O, bodies, to_plain = _bodies()
+    N, O, bodies, to_plain = _bodies(variant)
     # Rigid-body kinetic energy of the four moving links (eqs 5.33-5.39 done right).
     kinetic = sp.expand(sp.trigsimp(to_plain(sum(body.kinetic_energy(N) for body in bodies))))
     # Potential of gravity g = (gx, gy) in the base plane: V = -sum m g . r_G.
@@ -118,6 +147,9 @@ def full_model(variant: str = "physical") -> FullModel:
     # trigsimp folds cos(psi11)cos(psi12) - sin(psi11)sin(psi12) into cos(psi11 + psi12).
     potential = sp.trigsimp(sp.expand(to_plain(potential)))
     inertia = sp.hessian(kinetic, FULL_RATES).applyfunc(lambda e: sp.expand(sp.trigsimp(e)))
-    coriolis = christoffel_coriolis(inertia, FULL, FULL_RATES)
+    if variant == "physical":
+        coriolis = christoffel_coriolis(inertia, FULL, FULL_RATES)
+    else:
+        coriolis = collected_coriolis(inertia, FULL, FULL_RATES)
     gravity = sp.Matrix([sp.expand(potential.diff(qi)) for qi in FULL])
     return FullModel(variant, kinetic, potential, inertia, coriolis, gravity)

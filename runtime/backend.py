@@ -48,12 +48,9 @@ def generated_module(model: str):
         module = importlib.import_module(f"fivebar.generated.{model}_model")
     except ModuleNotFoundError:
         available = sorted(p.name[: -len("_model.py")] for p in Path(str(resources.files("fivebar.generated"))).glob("*_model.py"))
-        hint = ""
-        if model == "thesis":
-            hint = (" The `thesis` variant (Appendix A as printed) is defined by the appendix diff "
-                    "(make diff-appendix) and is not generated yet.")
         raise ModelNotAvailableError(
-            f"model {model!r} is not generated; available: {', '.join(available) or 'none'}.{hint}") from None
+            f"model {model!r} is not generated; available: {', '.join(available) or 'none'} "
+            "(run `make regenerate` after adding a variant to fivebar.derive.dynamics.VARIANTS)") from None
     if os.environ.get("FIVEBAR_SKIP_HASH_CHECK") != "1" and module.INPUTS_HASH != _current_hash():
         raise StaleGeneratedCodeError(
             f"generated/{model}_model.py was made from other sources (inputs hash {module.INPUTS_HASH[:12]}..., "

@@ -56,8 +56,9 @@ class Robot:
         Validated description (see :func:`fivebar.runtime.description.load_description`).
     backend : {"auto", "c", "numpy"}
         "auto" compiles the generated C and falls back to NumPy (one warning) without a compiler.
-    model : {"physical"}
-        Model variant: "physical" is rigid-body kinetic energy for every link.
+    model : {"physical", "thesis"}
+        Model variant: "physical" is rigid-body kinetic energy for every link, C~ in
+        Christoffel form; "thesis" is Appendix A's M~ and C~ as printed (see docs/errata.md).
     assembly : {+1, -1}, optional
         Assembly mode (side of the closure point); default from the description.
     working_mode : (+1|-1, +1|-1), optional

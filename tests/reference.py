@@ -35,15 +35,19 @@ def _uperp(phi):
 class ReferenceModel:
     """Plain NumPy rigid-body model of a five-bar, from a fivebar Parameters object."""
 
-    def __init__(self, params):
+    def __init__(self, params, variant="physical"):
+        """``variant="thesis"``: the distal links' rotational energy uses the relative rate
+        psi_i2' (Appendix A's reading) instead of the absolute one."""
         self.p = params
         P = params
+        spin13 = _ABS["13"] if variant == "physical" else np.array([0, 0, 1.0, 0])
+        spin23 = _ABS["23"] if variant == "physical" else np.array([0, 0, 0, 1.0])
         # body: (mass, inertia about COM, base x, [(length, selection), ...], angle selection)
         self.bodies = [
             (P.m12, P.I12, P.a11, [(P.a12g, _ABS["12"])], _ABS["12"]),
-            (P.m13, P.I13, P.a11, [(P.a12, _ABS["12"]), (P.a13g, _ABS["13"])], _ABS["13"]),
+            (P.m13, P.I13, P.a11, [(P.a12, _ABS["12"]), (P.a13g, _ABS["13"])], spin13),
             (P.m22, P.I22, P.a21, [(P.a22g, _ABS["22"])], _ABS["22"]),
-            (P.m23, P.I23, P.a21, [(P.a22, _ABS["22"]), (P.a23g, _ABS["23"])], _ABS["23"]),
+            (P.m23, P.I23, P.a21, [(P.a22, _ABS["22"]), (P.a23g, _ABS["23"])], spin23),
         ]
         self.g = np.array([P.gx, P.gy])
         # Chain ends (closure points), as the same kind of vector sum.

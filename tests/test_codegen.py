@@ -114,8 +114,8 @@ def test_compiled_library_is_cached_by_hash(monkeypatch, tmp_path):
 
 
 def test_unknown_model_and_backend():
-    with pytest.raises(ModelNotAvailableError, match="thesis.*appendix diff"):
-        Robot.default(model="thesis")
+    with pytest.raises(ModelNotAvailableError, match="model 'nonsense' is not generated; available: physical, thesis"):
+        Robot.default(model="nonsense")
     with pytest.raises(ValueError, match="backend must be one of auto, c, numpy"):
         Robot.default(backend="fortran")
 

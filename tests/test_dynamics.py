@@ -193,3 +193,35 @@ def test_backends_agree(robot, robot_numpy, rng):
         assert np.array_equal(np.ma.getmaskarray(a), np.ma.getmaskarray(b))
         assert (~np.ma.getmaskarray(a)).sum() > 1000
         assert np.abs(a - b).max() < 1e-12
+
+
+# --- the thesis variant (Appendix A's kinetic energy) --------------------------------------
+
+@pytest.mark.parametrize("assembly", [1, -1])
+def test_thesis_variant_matches_its_own_lagrange_multiplier_model(robot, rng, assembly):
+    r = Robot(robot.parameters.with_gravity((0.0, -9.81)), backend="c", model="thesis", assembly=assembly)
+    ref = ReferenceModel(r.parameters, variant="thesis")
+    q, qd, tau = sample_states(r, 1000, rng)
+    got = r.forward_dynamics(q, qd, tau)
+    expected = np.array([ref.accelerations(*s, assembly) for s in zip(q, qd, tau)])
+    assert (np.linalg.norm(got - expected, axis=-1) / np.linalg.norm(expected, axis=-1)).max() < 1e-9
+    # ... and differs from the physical model by far more than round-off.
+    phys = Robot(r.parameters, backend="c", assembly=assembly).forward_dynamics(q, qd, tau)
+    assert np.median(np.linalg.norm(got - phys, axis=-1) / np.linalg.norm(phys, axis=-1)) > 0.01
+
+
+def test_thesis_factorisation_is_not_skew_symmetric(robot, rng):
+    r = Robot(robot.parameters, backend="c", model="thesis")
+    q, qd, _ = sample_states(r, 100, rng)
+    h = 1e-6
+    Mdot = (r.reduced_inertia(q + h * qd) - r.reduced_inertia(q - h * qd)) / (2 * h)
+    N = Mdot - 2 * r.reduced_coriolis(q, qd)
+    asym = np.abs(N + np.swapaxes(N, -1, -2)).max(axis=(-1, -2)) / np.abs(Mdot).max(axis=(-1, -2))
+    assert np.median(asym) > 1e-2
+    # Same C q' as a Christoffel factorisation would give: the energy balance still holds.
+    ref = ReferenceModel(r.parameters, variant="thesis")
+    q0, qd0, traj = _rk4_away_from_singularities(r, *sample_states(r, 24, rng, min_sing=0.3)[:2], 1e-4, 5000)
+    scale = r.kinetic_energy(traj.q, traj.qd).max(axis=0)
+    for k in range(len(q0)):
+        drift = ref.energy(traj.q[-1, k], traj.qd[-1, k], 1) - ref.energy(q0[k], qd0[k], 1)
+        assert abs(drift) < 1e-8 * scale[k]
