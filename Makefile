@@ -6,13 +6,15 @@ VPY    := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 
-.PHONY: help venv regenerate check-generated test bench demo clean
+.PHONY: help venv regenerate check-generated diff-appendix check-appendix test bench demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig (writes $(OUT))"
 	@echo "make test             the test suite"
 	@echo "make regenerate       derive the models and rewrite generated/"
 	@echo "make check-generated  fail when generated/ differs from a fresh regeneration"
+	@echo "make diff-appendix    diff the thesis's printed equations against the derivation (docs/errata.md)"
+	@echo "make check-appendix   fail when generated/appendix_diff.json or docs/errata.md is stale"
 	@echo "make bench            benchmarks; figures written to bench/results.json"
 
 $(STAMP): pyproject.toml
@@ -27,6 +29,12 @@ regenerate: $(STAMP)
 
 check-generated: $(STAMP)
 	$(VPY) -m fivebar.derive.regenerate --check
+
+diff-appendix: $(STAMP)
+	$(VPY) -m fivebar.derive.appendix.diff
+
+check-appendix: $(STAMP)
+	$(VPY) -m fivebar.derive.appendix.diff --check
 
 test: $(STAMP)
 	$(VPY) -m pytest -q

@@ -1,0 +1,119 @@
+"""Literal and repaired readings of the printed equations.
+
+The literal reading is the printed text as it stands. Where it cannot be read (an
+unbalanced parenthesis) or reads as something the surrounding algebra shows was not
+meant (a parenthesis closed too early), a *repaired* reading may be held -- but only as an
+explicit list of edits against the printed text, each inserting or deleting one
+parenthesis at a character offset. :func:`check_repair` proves mechanically that a
+repaired text differs from the printed one by exactly those edits and that its token
+stream, parentheses set aside, is the printed one. Whether the repaired reading is
+*right* is then for the diff to say, against the derivation.
+
+How the repairs were found: B.2 and B.4 by an exhaustive search over every move of one
+parenthesis (each candidate parsed and evaluated against the derivation); B.1 and B.3 by
+hand, reading the nesting depth of every parenthesis against the block structure
+gamma^T M~ gamma (the same misplaced closing parenthesis as in B.2, plus one never or
+too late closed). B.5-B.8 (the reduced Coriolis entries) are left unrepaired: no single
+parenthesis move reads them right, and a search over pairs of moves did not finish.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .latex import LatexError, strip_parentheses, tokenize
+from .printed import PRINTED
+
+__all__ = ["Edit", "REPAIRS", "repaired_text", "check_repair", "RepairError"]
+
+
+@dataclass(frozen=True)
+class Edit:
+    """Insert or delete one parenthesis ``char`` at ``offset`` of the printed text.
+
+    ``after`` is the printed text just before the offset (for the reader to find the
+    place without counting characters); it is checked too.
+    """
+
+    op: str  # "insert" or "delete"
+    offset: int
+    char: str
+    after: str
+    why: str
+
+
+class RepairError(AssertionError):
+    """A listed repair does not do what it says."""
+
+
+REPAIRS: dict[str, list[Edit]] = {
+    "B.1": [
+        Edit("delete", 490, ")", "((m_{13} a_{13}^2)/12 + m_{13} a_{13g}^2)",
+             "this ')' closes (d13 - ((...)) d33) before its division by a13 sen(...) ..."),
+        Edit("insert", 565, ")", "\\psi_{21} \\\\\n& - \\psi_{22}))",
+             "... so close it after that division instead"),
+        Edit("insert", 888, ")", "\\psi_{11} + \\psi_{12} - \\psi_{21} - \\psi_{22}))",
+             "the '(' opened at '- ((a_{13} ...' is never closed: close it before '+ 2a_{12}'"),
+    ],
+    "B.2": [
+        Edit("delete", 207, "(", "\\psi_{11} + \\psi_{12} - \\psi_{21} - \\psi_{22})) - ",
+             "the group opened before 16 sen(psi22) ends before its division by 25 sen(...) ..."),
+        Edit("insert", 292, "(", "a_{12} a_{13g} m_{13} \\cos(\\psi_{12}) - ",
+             "... opened here instead, d33's product is divided by a13 sen(...) alone"),
+    ],
+    "B.3": [
+        Edit("delete", 261, ")", "\\psi_{11} + \\psi_{12} - \\psi_{21})))",
+             "this ')' closes (a23g^2 m23 - ...) before its division by a23 sen(...) ..."),
+        Edit("insert", 377, ")", "a_{22} a_{23g} m_{23} \\cos(\\psi_{22}))",
+             "... so the group runs on to cos(psi22), and the 20 sen(psi12) factor closes here"),
+        Edit("insert", 606, ")", "\\psi_{11} + \\psi_{12} - \\psi_{21} - \\psi_{22}))",
+             "the '(' of '- (a_{22} sen(psi22)(...)' is closed after its own division by a13 sen(...) ..."),
+        Edit("delete", 810, ")", "((m_{13} a_{13}^2)/12 + m_{13} a_{13g}^2)",
+             "... and not after d33, which closed the whole rest of the entry"),
+    ],
+    "B.4": [
+        Edit("delete", 126, "(", "a_{22}^2 m_{23} + a_{23g}^2 m_{23} - ",
+             "as in B.2: the group before 200a_{23} opens one parenthesis too early ..."),
+        Edit("insert", 279, "(", "\\psi_{21}))(a_{23g}^2 m_{23} - ",
+             "... and opens here instead, before the product with d44"),
+    ],
+}
+
+
+def repaired_text(entry_id: str) -> str:
+    """The printed text with the listed edits applied (from the last offset back)."""
+    text = PRINTED[entry_id]
+    for e in sorted(REPAIRS[entry_id], key=lambda e: -e.offset):
+        if e.op == "delete":
+            text = text[:e.offset] + text[e.offset + 1:]
+        else:
+            text = text[:e.offset] + e.char + text[e.offset:]
+    return text
+
+
+def check_repair(entry_id: str) -> str:
+    """Prove that the repair of ``entry_id`` is only its listed parenthesis edits.
+
+    Checks, for each edit, that it touches a parenthesis and stands where its ``after``
+    text says; then that the token stream of the repaired text, parentheses set aside,
+    equals the printed one. Returns the repaired text; raises RepairError otherwise.
+    """
+    printed = PRINTED[entry_id]
+    for e in REPAIRS[entry_id]:
+        if e.char not in "()":
+            raise RepairError(f"{entry_id}: an edit may only touch a parenthesis, not {e.char!r}")
+        if e.op == "delete" and printed[e.offset] != e.char:
+            raise RepairError(f"{entry_id}: no {e.char!r} to delete at offset {e.offset} (found {printed[e.offset]!r})")
+        if e.op not in ("insert", "delete"):
+            raise RepairError(f"{entry_id}: unknown edit {e.op!r}")
+        if not printed[: e.offset].endswith(e.after):
+            raise RepairError(f"{entry_id}: the text before offset {e.offset} is not {e.after!r}")
+    text = repaired_text(entry_id)
+    if len(text) - len(printed) != sum(1 if e.op == "insert" else -1 for e in REPAIRS[entry_id]):
+        raise RepairError(f"{entry_id}: the repaired text's length does not follow from the edits")
+    try:
+        same = strip_parentheses(tokenize(text)) == strip_parentheses(tokenize(printed))
+    except LatexError as exc:
+        raise RepairError(f"{entry_id}: {exc}") from None
+    if not same:
+        raise RepairError(f"{entry_id}: the repair changes more than parentheses")
+    return text
