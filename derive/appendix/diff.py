@@ -492,7 +492,16 @@ class Differ:
         self.records.sort(key=lambda r: (order.get(r["id"].split("/")[0] if r["id"].startswith("4.28") else r["id"], 999),
                                          r["id"], r["reading"], r["variant"]))
         repairs = {k: [dataclasses.asdict(e) for e in v] for k, v in REPAIRS.items()}
-        return {"entries": self.records, "kinetic_energy": ke, "tables": tables, "repairs": repairs,
+        parsed = {}
+        for entry_id in PRINTED:
+            parsed[entry_id] = {}
+            for reading, text in readings(entry_id):
+                try:
+                    side = "middle" if entry_id in ("5.40", "5.41") else "rhs"
+                    parsed[entry_id][reading] = None if entry_id == "4.28" else sp.sstr(parse(text, side=side))
+                except LatexError:
+                    parsed[entry_id][reading] = None
+        return {"entries": self.records, "readings": parsed, "kinetic_energy": ke, "tables": tables, "repairs": repairs,
                 "tolerance": REL_TOL, "states": N_STATES, "other_lengths_m": OTHER_LENGTHS}
 
 
