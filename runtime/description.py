@@ -68,6 +68,18 @@ class Parameters:
     motor_nominal_torque: float
     assembly: int
     working: tuple[int, int]
+    sample_rate: float = 1000.0
+    dac_range: float = 10.0
+    dac_bits: int = 12
+    counts_per_rev: int = 4096
+    calibration_pose: tuple[float, float] = (2.6179938779914944, 0.5235987755982988)
+    rotor_inertia: float = 0.0
+    viscous: tuple[float, float] = (0.0, 0.0)
+    coulomb: tuple[float, float] = (0.0, 0.0)
+    amplifier_gain: float = 3.0
+    amplifier_limit: float = 24.0
+    motor_torque_constant: float = 7.67e-3
+    motor_resistance: float = 2.2728
     source_path: str = ""
     sources: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
 
@@ -184,6 +196,22 @@ def parse_description(data: Mapping[str, Any], src: str = "<description>") -> Pa
     values["gear_ratio"] = _positive(get("drive", "gear_ratio", "1"), src, "drive.gear_ratio", "a ratio")
     values["torque_to_voltage"] = _positive(get("drive", "torque_to_voltage", "V/(N*m)"), src, "drive.torque_to_voltage", "a constant")
     values["motor_nominal_torque"] = _positive(get("drive", "motor_nominal_torque", "N*m"), src, "drive.motor_nominal_torque", "a torque")
+    if "rig" in data:
+        values["sample_rate"] = _positive(get("rig", "sample_rate", "Hz"), src, "rig.sample_rate", "a rate")
+        values["dac_range"] = _positive(get("rig", "dac_range", "V"), src, "rig.dac_range", "a voltage")
+        values["dac_bits"] = _whole(get("rig", "dac_bits", "1"), src, "rig.dac_bits", 1, 24)
+        values["counts_per_rev"] = _whole(get("rig", "counts_per_rev", "1"), src, "rig.counts_per_rev", 1, 2**24)
+        values["calibration_pose"] = get("rig", "calibration_pose", "rad", kind="pair")
+        values["rotor_inertia"] = _nonnegative(get("rig", "rotor_inertia", "kg*m^2"), src, "rig.rotor_inertia", "an inertia")
+        for key, unit in (("viscous", "N*m*s/rad"), ("coulomb", "N*m")):
+            pair = get("rig", key, unit, kind="pair")
+            for v in pair:
+                _nonnegative(v, src, f"rig.{key}", "a friction coefficient")
+            values[key] = pair
+        values["amplifier_gain"] = _positive(get("rig", "amplifier_gain", "1"), src, "rig.amplifier_gain", "a gain")
+        values["amplifier_limit"] = _positive(get("rig", "amplifier_limit", "V"), src, "rig.amplifier_limit", "a voltage")
+        values["motor_torque_constant"] = _positive(get("rig", "motor_torque_constant", "N*m/A"), src, "rig.motor_torque_constant", "a constant")
+        values["motor_resistance"] = _positive(get("rig", "motor_resistance", "ohm"), src, "rig.motor_resistance", "a resistance")
     values["assembly"] = get("modes", "assembly", "1", kind="sign")
     values["working"] = get("modes", "working", "1", kind="signs")
     _check_closable(values, src)
@@ -202,6 +230,12 @@ def _real(value, src, where) -> float:
 def _sign(value, src, where) -> int:
     if isinstance(value, bool) or value not in (1, -1):
         raise DescriptionError(src, where, f"must be +1 or -1, got {value!r}")
+    return int(value)
+
+
+def _whole(value: float, src, where, lo, hi) -> int:
+    if value != int(value) or not lo <= value <= hi:
+        raise DescriptionError(src, where, f"must be a whole number in [{lo}, {hi}], got {value}")
     return int(value)
 
 

@@ -226,6 +226,13 @@ class Robot:
         q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
         return self._call("reduced_gravity", (q,), self._reduced_scalars(), q)
 
+    def reduced_terms(self, q, qd):
+        """(..., 2), (..., 2) -> (M (..., 2, 2) kg m^2, bias C q' + G (..., 2) N m), one evaluation."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        qd = _states(qd, 2, "qd", "active rates [dpsi11, dpsi21] in rad/s")
+        out = self._call("reduced_terms", (q, qd), self._reduced_scalars(), q)
+        return out[..., :4].reshape(out.shape[:-1] + (2, 2)), out[..., 4:]
+
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
         """(..., 2) q (rad), qd (rad/s), tau (N m) -> (..., 2) q'' (rad/s^2), eq 5.72 plus gravity."""
         q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")

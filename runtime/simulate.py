@@ -18,11 +18,40 @@ __all__ = ["Trajectory", "SimulationError", "rk4"]
 
 @dataclass
 class Trajectory:
-    """Time (s), active angles (rad) and rates (rad/s): t (n,), q and qd (n, ..., 2)."""
+    """Time (s), active angles (rad) and rates (rad/s): t (n,), q and qd (n, ..., 2);
+    optionally ``u``, the commanded input per sample (volts on the rig, N m in the ideal
+    simulation), (n, ..., 2)."""
 
     t: np.ndarray
     q: np.ndarray
     qd: np.ndarray
+    u: np.ndarray | None = None
+
+    def columns(self) -> dict:
+        """Named columns (1-D arrays); batch members get a suffix ``[k]``."""
+        cols = {"t_s": self.t}
+        batch = self.q.shape[1:-1]
+        for idx in np.ndindex(*batch) if batch else [()]:
+            tag = "" if not batch else "[" + ",".join(map(str, idx)) + "]"
+            for j, name in enumerate(("psi11", "psi21")):
+                cols[f"{name}_rad{tag}"] = self.q[(slice(None),) + idx + (j,)]
+                cols[f"d{name}_rad_s{tag}"] = self.qd[(slice(None),) + idx + (j,)]
+                if self.u is not None:
+                    cols[f"u{j}{tag}"] = self.u[(slice(None),) + idx + (j,)]
+        return cols
+
+    def save(self, path) -> None:
+        """Write the log as CSV (``.csv``) or NumPy archive (``.npz``), named columns."""
+        from pathlib import Path
+        path = Path(path)
+        cols = self.columns()
+        if path.suffix == ".npz":
+            np.savez(path, **cols)
+        elif path.suffix == ".csv":
+            data = np.column_stack(list(cols.values()))
+            np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
+        else:
+            raise ValueError(f"log files are .csv or .npz, got {path.name!r}")
 
 
 class SimulationError(FivebarError, RuntimeError):
