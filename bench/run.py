@@ -68,6 +68,63 @@ def forward_dynamics_batch():
     return result
 
 
+@benchmark
+def closed_loop_real_time_factor():
+    """Simulated seconds per wall second: a 3 s, 1 kHz PID run on the emulated rig (one rig)."""
+    from fivebar.runtime.control import PID
+    from fivebar.runtime.experiment import run_on_rig
+    from fivebar.runtime.rig import Rig
+    from fivebar.runtime.tuning import TABLE13_GAINS
+    result = {}
+    for backend in ("c", "numpy"):
+        robot = Robot.default(backend=backend)
+        rig = Rig(robot)
+        pid = PID(*(np.asarray(g, float) for g in TABLE13_GAINS), dt=1e-3)
+        t = time.perf_counter()
+        run_on_rig(rig, pid, np.radians([120.0, 60.0]), 3.0)
+        result[f"{backend}_real_time_factor"] = round(3.0 / (time.perf_counter() - t), 2)
+    return result
+
+
+@benchmark
+def tuning_time():
+    """Wall time of Ziegler-Nichols (both joints) plus the ITAE fine tuning of the demo (target 60 s)."""
+    from fivebar.runtime.tuning import fine_tune, ultimate_gain
+    robot = Robot.default(backend="c")
+    pose = np.radians([133.4, 41.7])
+    t = time.perf_counter()
+    for j in (0, 1):
+        ultimate_gain(robot, j, pose)
+    zn = time.perf_counter() - t
+    ft = fine_tune(robot, robot.parameters.calibration_pose, pose, duration=0.8, maxiter=10, popsize=5, progress=False)
+    total = time.perf_counter() - t
+    return {"ziegler_nichols_seconds": round(zn, 1), "fine_tune_seconds": round(ft["seconds"], 1),
+            "total_seconds": round(total, 1), "target_seconds": 60, "ok": total <= 60}
+
+
+@benchmark
+def ideal_rk4_stability_limit():
+    """Largest RK4 step (ms) at which the ideal Table 13 loop stays bounded (Table 10 step)."""
+    from fivebar.runtime.experiment import DEFAULT_IDEAL_STEP, ideal_pid
+    from fivebar.runtime.simulate import SimulationError
+    from fivebar.runtime.tuning import TABLE13_GAINS
+    robot = Robot.default(backend="c")
+    q0 = np.asarray(robot.parameters.calibration_pose)
+    sp = np.radians([133.4, 41.7])
+    stable = []
+    for dt in (2.5e-4, 5e-4, 1e-3, 1.25e-3, 1.5e-3, 1.75e-3, 2e-3, 2.5e-3):
+        try:
+            tr = ideal_pid(robot, q0, sp, TABLE13_GAINS, duration=0.5, dt=dt, log_every=1)
+            ok = bool(np.all(np.isfinite(tr.q)) and np.abs(tr.q[-1] - sp).max() < 0.05)
+        except (SimulationError, FloatingPointError, ValueError):
+            ok = False
+        stable.append((dt, ok))
+    limit = max((dt for dt, ok in stable if ok), default=0.0)
+    return {"steps_ms": {f"{dt * 1e3:g}": ok for dt, ok in stable}, "largest_stable_step_ms": limit * 1e3,
+            "default_step_ms": DEFAULT_IDEAL_STEP * 1e3, "margin": round(limit / DEFAULT_IDEAL_STEP, 1),
+            "ok": limit >= 10 * DEFAULT_IDEAL_STEP}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("bench/results.json"))

@@ -113,10 +113,6 @@ def compile_library(model: str) -> Path:
     return target
 
 
-_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
-_INT_P = ctypes.POINTER(ctypes.c_int)
-
-
 class CBackend:
     """The generated C, compiled and called through ctypes on contiguous batches."""
 
@@ -140,27 +136,33 @@ class CBackend:
         out_shape = tuple(self.module.OUTPUT_SHAPES[name])
         cfn = getattr(self._lib, f"fivebar_{self.model}_{name}_batch")
         cfn.restype = ctypes.c_long
-        cfn.argtypes = [ctypes.c_long] + [_DOUBLE_P] * len(arrays) + [ctypes.c_double] * len(scalars) + [_DOUBLE_P, _INT_P]
+        # Raw addresses (c_void_p) are much cheaper to pass than ctypes pointer objects.
+        cfn.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * len(arrays) + [ctypes.c_double] * len(scalars) + [ctypes.c_void_p] * 2
+        n_arrays = len(arrays)
+        sizes = [size for _, size in arrays]
+        is_param = [n == "p" for n, _ in arrays]
 
         def call(*args):
-            if len(args) != len(arrays) + len(scalars):
-                raise TypeError(f"{name} takes {len(arrays) + len(scalars)} arguments, got {len(args)}")
-            batch = [np.asarray(a, dtype=np.float64) for a, (n, _) in zip(args, arrays) if n != "p"]
-            shape = np.broadcast_shapes(*(a.shape[:-1] for a in batch))
-            count = int(np.prod(shape, dtype=np.int64))
-            ptrs, keep = [], []
-            k = 0
-            for n, size in arrays:
-                a = np.asarray(args[k], dtype=np.float64)
-                k += 1
-                a = np.ascontiguousarray(a if n == "p" else np.broadcast_to(a, shape + (size,)))
-                keep.append(a)
-                ptrs.append(a.ctypes.data_as(_DOUBLE_P))
+            if len(args) != n_arrays + len(scalars):
+                raise TypeError(f"{name} takes {n_arrays + len(scalars)} arguments, got {len(args)}")
+            arrs = [np.asarray(a, dtype=np.float64) for a in args[:n_arrays]]
+            shapes = [a.shape[:-1] for a, p in zip(arrs, is_param) if not p]
+            shape = shapes[0] if all(s == shapes[0] for s in shapes) else np.broadcast_shapes(*shapes)
+            count = 1
+            for d in shape:
+                count *= d
+            addrs = []
+            for k, a in enumerate(arrs):
+                if not is_param[k] and a.shape[:-1] != shape:
+                    a = np.broadcast_to(a, shape + (sizes[k],))
+                if not a.flags.c_contiguous:
+                    a = np.ascontiguousarray(a)
+                arrs[k] = a  # keep alive during the call
+                addrs.append(a.ctypes.data)
             out = np.empty(shape + out_shape)
             status = np.empty(shape, dtype=np.intc)
-            cfn(count, *ptrs, *(float(s) for s in args[len(arrays):]), out.ctypes.data_as(_DOUBLE_P),
-                status.ctypes.data_as(_INT_P))
-            return out, status.astype(np.int32, copy=False)
+            cfn(count, *addrs, *args[n_arrays:], out.ctypes.data, status.ctypes.data)
+            return out, status
 
         call.__name__ = name
         return call

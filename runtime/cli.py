@@ -4,6 +4,7 @@
     fivebar info [--robot FILE]   the description, with the source of every number
     fivebar fk PSI11 PSI21        tool point (mm) of active angles (deg)
     fivebar ik X Y                active and passive angles (deg) of a tool point (mm)
+    fivebar fit-friction          fit the rig's friction to Table 15, hold out Table 16
 """
 from __future__ import annotations
 
@@ -52,6 +53,32 @@ def cmd_demo(args) -> int:
     return run_demo(Path(args.out), backend=args.backend, robot_file=args.robot)
 
 
+def cmd_fit_friction(args) -> int:
+    import json
+
+    import numpy as np
+
+    from .identify import fit_friction, holdout
+    robot = _robot(args)
+    fit = fit_friction(robot)
+    hold = holdout(robot, fit["coulomb"], fit["viscous"], fit["stiction"])
+    # Full precision: the rig's sticking makes the errors sensitive to the last digits.
+    report = {"fit": {k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in fit.items() if k != "seconds"},
+              "holdout_table16": {k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in hold.items()},
+              "gravity_vertical_m_s2": [0.0, -9.81]}
+    print(f"friction fit (Table 15): coulomb {np.round(fit['coulomb'], 4)} N m, breakaway {np.round(fit['stiction'], 4)} N m, "
+          f"viscous {np.round(fit['viscous'], 5)} N m s/rad; rms {fit['rms_deg']:.3f} deg")
+    for sp, got, want in zip(fit["setpoints_deg"], fit["simulated_deg"], fit["printed_deg"]):
+        print(f"  {sp}: rig {got.round(2).tolist()} deg, thesis {want.tolist()}")
+    print(f"holdout (Table 16, vertical): rms {hold['rms_deg']:.3f} deg")
+    for sp, got, want in zip(hold["setpoints_deg"], hold["simulated_deg"], hold["printed_deg"]):
+        print(f"  {sp}: rig {got.round(2).tolist()} deg, thesis {want.tolist()}")
+    if args.out:
+        Path(args.out).write_text(json.dumps(report, indent=1) + "\n")
+        print(f"wrote {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fivebar", description="Five-bar parallel robot models, simulation and control.")
     common = argparse.ArgumentParser(add_help=False)
@@ -62,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("demo", parents=[common], help="run the main job and write its results to --out")
     p.add_argument("--out", default="out/demo", help="output folder (created)")
     p.set_defaults(func=cmd_demo)
+    p = sub.add_parser("fit-friction", parents=[common], help="fit the rig's joint friction to Table 15, check Table 16")
+    p.add_argument("--out", default=None, help="write the report (JSON) here")
+    p.set_defaults(func=cmd_fit_friction)
     p = sub.add_parser("info", parents=[common], help="show the robot description and the sources of its numbers")
     p.set_defaults(func=cmd_info)
     p = sub.add_parser("fk", parents=[common], help="forward kinematics: active angles (deg) -> tool (mm)")

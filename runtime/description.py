@@ -76,6 +76,7 @@ class Parameters:
     rotor_inertia: float = 0.0
     viscous: tuple[float, float] = (0.0, 0.0)
     coulomb: tuple[float, float] = (0.0, 0.0)
+    stiction: tuple[float, float] = (0.0, 0.0)
     amplifier_gain: float = 3.0
     amplifier_limit: float = 24.0
     motor_torque_constant: float = 7.67e-3
@@ -203,7 +204,7 @@ def parse_description(data: Mapping[str, Any], src: str = "<description>") -> Pa
         values["counts_per_rev"] = _whole(get("rig", "counts_per_rev", "1"), src, "rig.counts_per_rev", 1, 2**24)
         values["calibration_pose"] = get("rig", "calibration_pose", "rad", kind="pair")
         values["rotor_inertia"] = _nonnegative(get("rig", "rotor_inertia", "kg*m^2"), src, "rig.rotor_inertia", "an inertia")
-        for key, unit in (("viscous", "N*m*s/rad"), ("coulomb", "N*m")):
+        for key, unit in (("viscous", "N*m*s/rad"), ("coulomb", "N*m"), ("stiction", "N*m")):
             pair = get("rig", key, unit, kind="pair")
             for v in pair:
                 _nonnegative(v, src, f"rig.{key}", "a friction coefficient")

@@ -43,9 +43,11 @@ def ideal_pid(robot: Robot, q0, setpoint, gains, duration: float, dt: float = DE
     def torque(q, qd, z):
         return N * (kp * (sp - q) + ki * z - kd * qd)
 
+    fd = robot.fast("forward_dynamics")
+
     def f(x):
         q, qd, z = x[0], x[1], x[2]
-        return np.stack([qd, robot.forward_dynamics(q, qd, torque(q, qd, z)), sp - q])
+        return np.stack([qd, fd(q, qd, torque(q, qd, z)), sp - q])
 
     n = int(round(duration / dt))
     x = np.stack([q0, np.zeros(shape), np.zeros(shape)])

@@ -11,8 +11,9 @@ Chain, per joint i (channel 0 <-> joint 11, channel 1 <-> joint 21):
   thesis's control law assumes; drive ``"voltpaq"``: a VoltPAQ-X2 (gain 3, +-24 V) and a DC
   motor, i = (V - k_t N q') / R, motor torque = k_t i (back-EMF damps the joint);
 - gearbox: joint torque = N * motor torque, rotor inertia reflected as N^2 J_m;
-- joint friction: viscous b q' and Coulomb tau_c with sticking (a joint at rest stays at
-  rest while the torque that would move it is below tau_c);
+- joint friction: viscous b q' and Coulomb tau_c while sliding; sticking with breakaway
+  torque tau_s >= tau_c (a joint at rest stays at rest while the torque that would move
+  it is below tau_s);
 - encoders: counts_per_rev per joint revolution, zero at the pose the rig starts in
   (the calibration pose of Table 14 by default), positive along positive psi.
 
@@ -57,8 +58,9 @@ class Rig:
     q0 : array (..., 2), optional
         Start pose (rad); the calibration pose by default. Encoders read zero there.
     drive : {"thesis", "voltpaq"}
-    viscous, coulomb : array (..., 2), optional
-        Joint-side friction (N m s/rad, N m); the description's by default.
+    viscous, coulomb, stiction : array (..., 2), optional
+        Joint-side friction (N m s/rad, N m, N m breakaway >= coulomb); the description's
+        by default.
     rotor_inertia : float or array (..., 2), optional
         Motor-side rotor inertia (kg m^2).
     substeps : int
@@ -66,11 +68,12 @@ class Rig:
     """
 
     def __init__(self, robot: Robot, batch=(), q0=None, drive: str = "thesis", viscous=None, coulomb=None,
-                 rotor_inertia=None, substeps: int = 2, sample_rate=None, counts_per_rev=None):
+                 stiction=None, rotor_inertia=None, substeps: int = 2, sample_rate=None, counts_per_rev=None):
         if drive not in ("thesis", "voltpaq"):
             raise ValueError(f"drive must be 'thesis' or 'voltpaq', got {drive!r}")
         P = robot.parameters
         self.robot = robot
+        self._terms = robot.fast("reduced_terms")
         self.batch = tuple(batch)
         shape = self.batch + (2,)
         self.drive = drive
@@ -80,6 +83,9 @@ class Rig:
         self.counts_per_rev = int(counts_per_rev or P.counts_per_rev)
         self.viscous = np.broadcast_to(np.asarray(P.viscous if viscous is None else viscous, float), shape).copy()
         self.coulomb = np.broadcast_to(np.asarray(P.coulomb if coulomb is None else coulomb, float), shape).copy()
+        stic = getattr(P, "stiction", None) if stiction is None else stiction
+        self.stiction = np.maximum(np.broadcast_to(np.asarray(self.coulomb if stic is None else stic, float), shape),
+                                   self.coulomb).copy()
         jm = P.rotor_inertia if rotor_inertia is None else rotor_inertia
         self.reflected = self.N**2 * np.broadcast_to(np.asarray(jm, float), shape).copy()
         if np.any(self.viscous < 0) or np.any(self.coulomb < 0) or np.any(self.reflected < 0):
@@ -88,7 +94,9 @@ class Rig:
             raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
         self.substeps = int(substeps)
         self.dac_range = P.dac_range
-        self.dac_lsb = 2 * P.dac_range / (2**P.dac_bits - 1)
+        # Bipolar offset-binary DAC: code 0 is 0 V, LSB = 2 range / 2^bits.
+        self.dac_lsb = 2 * P.dac_range / 2**P.dac_bits
+        self.dac_codes = (-(2 ** (P.dac_bits - 1)), 2 ** (P.dac_bits - 1) - 1)
         self.amp_gain, self.amp_limit = P.amplifier_gain, P.amplifier_limit
         self.kt, self.R = P.motor_torque_constant, P.motor_resistance
         start = P.calibration_pose if q0 is None else q0
@@ -106,8 +114,8 @@ class Rig:
 
     def write_volts(self, volts) -> np.ndarray:
         """DAC: clamp to the range, quantise; returns what the DAC really outputs (V)."""
-        v = np.clip(np.broadcast_to(np.asarray(volts, float), self.q.shape), -self.dac_range, self.dac_range)
-        self.volts = np.round((v + self.dac_range) / self.dac_lsb) * self.dac_lsb - self.dac_range
+        v = np.broadcast_to(np.asarray(volts, float), self.q.shape)
+        self.volts = np.clip(np.round(v / self.dac_lsb), *self.dac_codes) * self.dac_lsb
         return self.volts
 
     def encoder_counts(self) -> np.ndarray:
@@ -132,7 +140,9 @@ class Rig:
         return self.N * self.kt * current
 
     def _accel(self, q, qd, stuck):
-        M, bias = self.robot.reduced_terms(q, qd)
+        terms = self._terms(q, qd)
+        M = terms[..., :4].reshape(terms.shape[:-1] + (2, 2))
+        bias = terms[..., 4:]
         M = M + self.reflected[..., :, None] * np.eye(2)
         drive = self._motor_torque_joint_side(qd)
         free_f = -self.viscous * qd - self.coulomb * np.sign(qd)
@@ -153,7 +163,7 @@ class Rig:
     def _update_sticking(self, crossed):
         """Karnopp-style sticking: a joint at rest (or whose rate just crossed zero) stays
         at rest while the friction needed to hold it is within tau_c."""
-        if not np.any(self.coulomb > 0):
+        if not np.any(self.stiction > 0):
             self.stuck[...] = False
             return
         slow = (np.abs(self.qd) < self.rest_rate) | crossed | self.stuck
@@ -165,7 +175,7 @@ class Rig:
         acc_free, M, drive, bias = self._accel(self.q, np.where(slow, 0.0, self.qd), np.zeros_like(self.stuck))
         other = np.stack([M[..., 0, 1] * acc_free[..., 1], M[..., 1, 0] * acc_free[..., 0]], -1)
         need = drive - bias - other - self.viscous * zero
-        self.stuck = slow & (np.abs(need) <= self.coulomb)
+        self.stuck = slow & (np.abs(need) <= self.stiction)
         self.qd = np.where(self.stuck, 0.0, self.qd)
 
     def step(self, n_samples: int = 1) -> None:

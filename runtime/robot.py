@@ -119,6 +119,9 @@ class Robot:
 
     def _call(self, name: str, arrays, scalars, primary: np.ndarray, masked: bool = False):
         out, status = self._backend.function(name)(*arrays, self._p, *scalars)
+        return self._checked(out, status, primary, masked)
+
+    def _checked(self, out, status, primary, masked=False):
         if masked:
             # Failed states are masked (never NaN): the mask spans each state's entries.
             out = np.where((status != 0).reshape(status.shape + (1,) * (out.ndim - status.ndim)), 0.0, out)
@@ -134,6 +137,30 @@ class Robot:
                 detail = f"singular_tol = {self.singular_tol:g}"
             raise _STATUS_ERRORS.get(code, ClosureError)(config, first, int(np.count_nonzero(bad)), detail)
         return out
+
+    def fast(self, name: str):
+        """A lean callable for hot loops (simulators): ``fn(*arrays) -> out``.
+
+        Arrays must already be float64 of the right shapes (no validation); the modes and
+        tolerance are the robot's; a failed state still raises its typed error.
+        """
+        fn = self._backend.function(name)
+        scalars = self.module_scalars(name)
+        p = self._p
+
+        def call(*arrays):
+            out, status = fn(*arrays, p, *scalars)
+            if status.any():
+                return self._checked(out, status, arrays[0])
+            return out
+
+        return call
+
+    def module_scalars(self, name: str) -> tuple:
+        """The scalar arguments (modes, tolerance) the robot passes to a generated function."""
+        table = {"assembly": float(self.assembly), "singular_tol": self.singular_tol,
+                 "working1": float(self.working_mode[0]), "working2": float(self.working_mode[1])}
+        return tuple(table[s] for s in self._backend.module.SCALAR_INPUTS[name])
 
     def _reduced_scalars(self):
         return (float(self.assembly), self.singular_tol)

@@ -1,0 +1,186 @@
+"""Simulator, emulated rig, controllers and tuning."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fivebar.runtime import Robot
+from fivebar.runtime.control import PID, ModelBased
+from fivebar.runtime.experiment import ideal_pid, run_on_rig, step_metrics
+from fivebar.runtime.rig import Rig
+from fivebar.runtime.simulate import SimulationError
+from fivebar.runtime.tuning import (TABLE13_GAINS, classify, linearised_ultimate_gain, relay_test, ultimate_gain,
+                                    zn_gains)
+
+CAL = np.radians([150.0, 30.0])
+T10 = np.radians([133.4, 41.7])
+
+
+def test_rk4_and_solve_ivp_agree_on_the_table13_step(robot):
+    a = ideal_pid(robot, CAL, T10, TABLE13_GAINS, duration=1.0)
+    b = ideal_pid(robot, CAL, T10, TABLE13_GAINS, duration=1.0, method="solve_ivp")
+    assert np.array_equal(a.t, b.t)
+    assert np.abs(a.q - b.q).max() < 1e-4
+    assert np.abs(a.q[-1] - T10).max() < np.radians(0.1)  # it gets there
+
+
+def test_simulation_error_keeps_the_log(robot):
+    # A set-point outside the workspace: the run stops at the boundary, log kept.
+    with pytest.raises(SimulationError) as info:
+        ideal_pid(robot, CAL, np.radians([150.0, -170.0]), TABLE13_GAINS, duration=1.0)
+    log = info.value.log
+    assert len(log.t) > 10 and np.all(np.isfinite(log.q))
+    assert log.t[-1] < 1.0
+
+
+def test_logs_save_with_named_columns(robot, tmp_path):
+    tr = ideal_pid(robot, CAL, T10, TABLE13_GAINS, duration=0.05)
+    tr.save(tmp_path / "log.csv")
+    tr.save(tmp_path / "log.npz")
+    header = (tmp_path / "log.csv").read_text().splitlines()[0].split(",")
+    assert header[:3] == ["t_s", "psi11_rad", "dpsi11_rad_s"] and "u0" in header
+    data = np.load(tmp_path / "log.npz")
+    assert np.allclose(data["psi21_rad"], tr.q[:, 1])
+    with pytest.raises(ValueError, match=".csv or .npz"):
+        tr.save(tmp_path / "log.txt")
+
+
+def test_dac_clamps_and_quantises(robot):
+    rig = Rig(robot)
+    out = rig.write_volts([12.0, 1.23456])
+    lsb = 20.0 / 4096
+    assert out[0] == pytest.approx(10.0 - lsb) and abs(out[1] - 1.23456) <= lsb / 2
+    assert rig.write_volts([0.0, -0.0])[0] == 0.0
+
+
+def test_encoders_count_4096_per_rev_from_the_start_pose(robot):
+    rig = Rig(robot, viscous=0.0, coulomb=0.0, stiction=0.0)
+    assert list(rig.encoder_counts()) == [0, 0]
+    rig.write_volts([2.0, 0.0])
+    rig.step(100)
+    counts = rig.encoder_counts()
+    assert counts[0] > 0  # positive volts -> positive torque -> psi11 grows -> counts grow
+    assert counts[0] == round((rig.q[0] - CAL[0]) * 4096 / (2 * np.pi))
+    assert np.allclose(rig.counts_to_angles(counts), rig.q, atol=2 * np.pi / 4096)
+
+
+def test_drive_gearbox_and_rotor_inertia(robot):
+    """From rest, q'' = (M + N^2 Jm)^-1 N V / K_tt (the thesis's drive relation)."""
+    rig = Rig(robot, viscous=0.0, coulomb=0.0, stiction=0.0)
+    v = rig.write_volts([3.0, -2.0])
+    acc = rig._accel(rig.q, np.zeros(2), np.zeros(2, bool))[0]
+    M = robot.reduced_inertia(rig.q) + np.diag(50**2 * np.full(2, robot.parameters.rotor_inertia))
+    assert np.allclose(acc, np.linalg.solve(M, 50 * v / 98.7745), rtol=1e-12)
+
+
+def test_voltpaq_stalls_like_the_thesis_and_back_emf_brakes(robot):
+    thesis = Rig(robot, drive="thesis")
+    amp = Rig(robot, drive="voltpaq")
+    for r in (thesis, amp):
+        r.write_volts([2.0, 2.0])
+    stall_t = thesis._motor_torque_joint_side(np.zeros(2))
+    stall_a = amp._motor_torque_joint_side(np.zeros(2))
+    assert np.allclose(stall_a, stall_t, rtol=1e-3)
+    assert np.all(np.abs(amp._motor_torque_joint_side(np.array([5.0, 5.0]))) < np.abs(stall_a))
+
+
+def test_free_rig_conserves_energy(robot):
+    rig = Rig(robot, viscous=0.0, coulomb=0.0, stiction=0.0, q0=T10, substeps=4)
+    rig.qd = np.array([0.8, -0.6])
+
+    def energy():
+        M = robot.reduced_inertia(rig.q) + np.diag(np.full(2, 2500 * robot.parameters.rotor_inertia))
+        return 0.5 * rig.qd @ M @ rig.qd
+
+    e0 = energy()
+    rig.step(300)
+    assert abs(energy() - e0) / e0 < 1e-7
+
+
+def test_sticking_holds_below_breakaway_and_slides_above(robot):
+    rig = Rig(robot, batch=(2,), viscous=0.0, coulomb=1.0, stiction=1.5, q0=T10)
+    # joint torque = 50 V / 98.77: 2.5 V -> 1.27 N m (< 1.5, held); 3.5 V -> 1.77 N m (moves)
+    rig.write_volts(np.array([[2.5, 0.0], [3.5, 0.0]]))
+    rig.step(50)
+    assert np.allclose(rig.q[0], T10) and rig.q[1, 0] > T10[0] + 1e-4
+
+
+def test_pid_anti_windup_and_saturation():
+    pid = PID([1.0, 1.0], [10.0, 10.0], [0.0, 0.0], dt=1e-3)
+    for _ in range(1000):
+        v = pid.volts([1.0, 0.001], [0.0, 0.0])  # joint 11 saturated, joint 21 not
+    assert v[0] == 10.0 and abs(v[1]) < 10.0
+    assert pid.integral[0] == 0.0  # saturated from the first sample: never wound up
+    assert pid.integral[1] == pytest.approx(1000 * 1e-3 * 0.001, rel=1e-9)  # unsaturated: integrates
+    with pytest.raises(ValueError, match="kp must be finite and >= 0"):
+        PID([-1.0, 1.0], [0, 0], [0, 0], dt=1e-3)
+
+
+def test_gravity_compensation_removes_the_sag(robot):
+    vertical = Robot(robot.parameters.with_gravity((0.0, -9.81)), backend="c")
+    results = {}
+    for mode, ctrl in (("pd", ModelBased(vertical, kp=[20.0, 20.0], kd=[1.0, 1.0])),):
+        rig = Rig(vertical, q0=T10, viscous=0.0, coulomb=0.0, stiction=0.0, counts_per_rev=2**24)
+        results["pd+g"] = run_on_rig(rig, ctrl, T10, 1.0).q[-1]
+        # Same PD without the gravity term.
+        ctrl.mode = "pd+g"
+        no_g = ModelBased(Robot(robot.parameters, backend="c"), kp=[20.0, 20.0], kd=[1.0, 1.0])
+        rig = Rig(vertical, q0=T10, viscous=0.0, coulomb=0.0, stiction=0.0, counts_per_rev=2**24)
+        results["pd"] = run_on_rig(rig, no_g, T10, 1.0).q[-1]
+    assert np.abs(results["pd+g"] - T10).max() < np.radians(0.01)
+    assert np.abs(results["pd"] - T10).max() > np.radians(0.5)
+
+
+def test_step_metrics_on_a_known_response():
+    from fivebar.runtime.simulate import Trajectory
+    t = np.linspace(0, 1, 1001)
+    q = (1 - np.exp(-t / 0.1))[:, None] * np.array([1.0, -2.0])
+    m = step_metrics(Trajectory(t, q, np.gradient(q, t, axis=0)), [0.0, 0.0], [1.0, -2.0], min_band=0.0)
+    # 2 % band of a first-order step: t = 0.1 ln 50 = 0.391 s
+    assert np.allclose(m["settling_time"], 0.1 * np.log(50), atol=2e-3)
+    assert np.allclose(m["overshoot"], 0.0)
+    assert np.allclose(m["error_percent"], np.exp(-0.95 / 0.1) * 100, rtol=0.5)
+
+
+def test_classifier():
+    t = np.linspace(0, 2, 4001)
+    w = 2 * np.pi * 5
+    assert classify(t, np.exp(0.5 * t) * np.sin(w * t))[0] == "growing"
+    assert classify(t, np.exp(-0.5 * t) * np.sin(w * t))[0] == "decaying"
+    kind, ratio, period = classify(t, np.sin(w * t))
+    assert kind == "sustained" and period == pytest.approx(0.2, rel=1e-2)
+
+
+def test_table12_follows_from_tables_4_and_11():
+    kp, ki, kd = zn_gains([1.0, 2.15], [0.04, 0.04])
+    assert np.allclose(kp, [0.6, 1.29]) and np.allclose(ki, [30.0, 64.5]) and np.allclose(kd, [0.003, 0.00645])
+
+
+def test_ultimate_gain_three_ways(robot):
+    P = robot.parameters
+    J = robot.reduced_inertia(T10)[0, 0] + 2500 * P.rotor_inertia
+    for b in (0.02, 0.05):
+        bis = ultimate_gain(robot, 0, T10, viscous=b, rounds=3)
+        lin = linearised_ultimate_gain(J, b, 1e-3)
+        rel = relay_test(robot, 0, T10, viscous=b)
+        assert bis["kcr"] == pytest.approx(lin[0], rel=0.3)
+        assert bis["tcr"] == pytest.approx(lin[1], rel=0.15)
+        assert rel["ku"] == pytest.approx(bis["kcr"], rel=0.45)
+    # More viscous damping -> a higher ultimate gain (the sampled loop's delay eats less margin).
+    assert ultimate_gain(robot, 0, T10, viscous=0.05, rounds=2)["kcr"] > ultimate_gain(robot, 0, T10, viscous=0.02, rounds=2)["kcr"]
+
+
+def test_friction_fit_report_is_reproduced(robot):
+    from fivebar.runtime.identify import TABLE15, holdout, steady_state_errors
+    report = json.loads((Path(__file__).resolve().parents[1] / "docs" / "rig_fit.json").read_text())
+    fit = report["fit"]
+    P = robot.parameters
+    assert np.allclose(P.coulomb, fit["coulomb"], rtol=0, atol=0)
+    assert np.allclose(P.stiction, fit["stiction"], rtol=0, atol=0)
+    assert np.allclose(P.viscous, fit["viscous"], rtol=0, atol=0)
+    got = steady_state_errors(robot, list(TABLE15), [P.coulomb], [P.viscous], [P.stiction])[0]
+    assert np.allclose(got, fit["simulated_deg"], atol=1e-9)
+    assert np.sqrt(np.mean((got - np.array(fit["printed_deg"])) ** 2)) < 0.3
+    hold = holdout(robot, P.coulomb, P.viscous, P.stiction)
+    assert np.allclose(hold["simulated_deg"], report["holdout_table16"]["simulated_deg"], atol=1e-9)
