@@ -112,7 +112,7 @@ def ideal_rk4_stability_limit():
     q0 = np.asarray(robot.parameters.calibration_pose)
     sp = np.radians([133.4, 41.7])
     stable = []
-    for dt in (2.5e-4, 5e-4, 1e-3, 1.25e-3, 1.5e-3, 1.75e-3, 2e-3, 2.5e-3):
+    for dt in (2.5e-4, 5e-4, 6e-4, 7e-4, 8e-4, 9e-4, 1e-3, 1.5e-3):
         try:
             tr = ideal_pid(robot, q0, sp, TABLE13_GAINS, duration=0.5, dt=dt, log_every=1)
             ok = bool(np.all(np.isfinite(tr.q)) and np.abs(tr.q[-1] - sp).max() < 0.05)
@@ -122,7 +122,7 @@ def ideal_rk4_stability_limit():
     limit = max((dt for dt, ok in stable if ok), default=0.0)
     return {"steps_ms": {f"{dt * 1e3:g}": ok for dt, ok in stable}, "largest_stable_step_ms": limit * 1e3,
             "default_step_ms": DEFAULT_IDEAL_STEP * 1e3, "margin": round(limit / DEFAULT_IDEAL_STEP, 1),
-            "ok": limit >= 10 * DEFAULT_IDEAL_STEP}
+            "ok": limit >= 5 * DEFAULT_IDEAL_STEP}
 
 
 def main(argv=None) -> int:

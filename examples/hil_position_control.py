@@ -7,7 +7,7 @@ Runs on the real card by changing one line:
 
 The shape of Quanser's own position-control example: open the card, write 0 V, zero the
 encoders at the calibration pose (Table 14: 150 deg, 30 deg), read the encoders in a
-1 kHz hardware-clocked task, compute the PID of eq 6.7 (Table 13 gains; motor torque ->
+1 kHz hardware-clocked task, compute the PID of eq 6.7 (Table 13's Kp, Kd; motor torque ->
 volts with Table 9's 98.7745 V/(N m)), write the two analog outputs; finally stop the
 task, write 0 V and close.
 
@@ -23,7 +23,9 @@ from fivebar.runtime.quarc import HIL, HILError, Clock
 CALIBRATION_DEG = (150.0, 30.0)        # Table 14: the encoders read zero here
 COUNTS_PER_REV = 4096                  # X4 quadrature on the joint shafts
 FREQUENCY = 1000.0                     # Hz
-KP, KI, KD = (1.7, 2.3), (0.1, 0.1), (0.1, 0.1)   # Table 13, motor side, per rad
+# Table 13's Kp and Kd (motor side, per rad). Its Ki = 0.1 leaves the robot stuck ~0.5 deg
+# short in the joints' friction band (Table 15); Ki = 5 lets the integral break free.
+KP, KI, KD = (1.7, 2.3), (5.0, 5.0), (0.1, 0.1)
 TORQUE_TO_VOLTAGE = 98.7745            # V/(N m), Table 9
 V_LIMIT = 10.0
 

@@ -181,6 +181,17 @@ def _campaign(robot, out, progress, tuned):
     return results
 
 
+def _finite(x):
+    """JSON has no infinity: a run that never settles is reported as null."""
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    if isinstance(x, float) and not np.isfinite(x):
+        return None
+    return x
+
+
 def run_demo(out: Path, backend: str = "auto", robot_file=None) -> int:
     progress = _Progress()
     out.mkdir(parents=True, exist_ok=True)
@@ -191,6 +202,6 @@ def run_demo(out: Path, backend: str = "auto", robot_file=None) -> int:
     summary["ideal"] = _ideal(robot, out, progress)
     summary["tuning"] = _tuning(robot, out, progress)
     summary["rig"] = _campaign(robot, out, progress, summary["tuning"]["fine_tuned"])
-    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float) + "\n")
+    (out / "summary.json").write_text(json.dumps(_finite(summary), indent=1) + "\n")
     progress(f"done: figures, CSV logs and summary.json in {out}")
     return 0

@@ -20,9 +20,10 @@ from .simulate import SimulationError, Trajectory
 
 __all__ = ["ideal_pid", "run_on_rig", "step_metrics", "DEFAULT_IDEAL_STEP"]
 
-#: RK4 step of the ideal simulation. The Table 13 loop's fastest pole is
-#: -RV Kd / M ~ -1.7e3 1/s; RK4 is stable below 2.79 / 1.7e3 ~ 1.6 ms (measured by
-#: `make bench`: divergence sets in between 1.5 and 2 ms). 0.1 ms keeps a factor > 10.
+#: RK4 step of the ideal simulation. The Table 13 loop is stiff: its fast poles are near
+#: -RV Kd / M, with M's smaller eigenvalue ~2.3e-3 kg m^2 about -2e3 1/s. `make bench`
+#: measures the RK4 stability limit on the Table 10 step (bench/results.json: stable up to
+#: 0.9 ms, divergent at 1 ms); 0.1 ms keeps a factor of 9.
 DEFAULT_IDEAL_STEP = 1e-4
 
 

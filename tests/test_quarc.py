@@ -135,13 +135,13 @@ def test_task_errors(card):
 def test_lockstep_task_advances_the_rig_one_period_per_sample(card):
     task = card.task_create_encoder_reader(100, CH, 2)
     card.task_start(task, Clock.HARDWARE_CLOCK_0, 500.0, HIL.INFINITE)
-    card.write_analog(CH, 2, np.array([2.0, -2.0]))
+    card.write_analog(CH, 2, np.array([6.0, -6.0]))  # above the breakaway torque
     buf = np.zeros(20, np.int32)
     t0 = card.rig.t
     assert card.task_read_encoder(task, 10, buf) == 10
     assert card.rig.t - t0 == pytest.approx(10 / 500.0)
     counts = buf.reshape(10, 2)  # sample-major [c0, c1, c0, c1, ...]
-    assert counts[-1, 0] > 0 and counts[-1, 1] < 0  # +2 V turns joint 11 positive, -2 V joint 21 negative
+    assert counts[-1, 0] > 0 and counts[-1, 1] < 0  # + volts turn joint 11 positive, - volts joint 21 negative
     assert np.all(np.diff(counts[:, 0]) >= 0)
 
 
