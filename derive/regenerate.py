@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import os
 import sys
 import time
 from pathlib import Path
@@ -26,6 +25,7 @@ from .codegen import compile_module, function_data, render
 from .dynamics import VARIANTS
 from .functions import model_functions
 from .kinematics import STATUS
+from .outputs import ensure_hash_seed, write_or_check
 
 PREFIX = "fivebar"
 
@@ -82,28 +82,10 @@ def main(argv=None) -> int:
     parser.add_argument("--check", action="store_true", help="compare instead of writing; exit 1 when stale")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     args = parser.parse_args(argv)
-    if os.environ.get("PYTHONHASHSEED") != "0":
-        # Determinism: same inputs, byte-identical output, whatever the hash seed.
-        env = dict(os.environ, PYTHONHASHSEED="0")
-        os.execve(sys.executable, [sys.executable, "-m", "fivebar.derive.regenerate", *(argv if argv is not None else sys.argv[1:])], env)
+    ensure_hash_seed("fivebar.derive.regenerate", argv)
     files = generate(quiet=args.quiet)
-    args.out.mkdir(parents=True, exist_ok=True)
-    if args.check:
-        stale = [n for n, text in sorted(files.items())
-                 if not (args.out / n).exists() or (args.out / n).read_text(encoding="utf-8") != text]
-        if stale:
-            print("generated/ is stale (differs from a fresh regeneration): " + ", ".join(stale)
-                  + "\nrun `make regenerate` and commit generated/", file=sys.stderr)
-            return 1
-        print(f"generated/ is fresh ({len(files)} files)", file=sys.stderr)
-        return 0
-    for name, text in sorted(files.items()):
-        path = args.out / name
-        if not path.exists() or path.read_text(encoding="utf-8") != text:
-            path.write_text(text, encoding="utf-8")
-            if not args.quiet:
-                print(f"wrote {path}", file=sys.stderr)
-    return 0
+    return write_or_check({args.out / n: t for n, t in files.items()}, args.check,
+                          "run `make regenerate` and commit generated/", quiet=args.quiet)
 
 
 if __name__ == "__main__":

@@ -118,6 +118,15 @@ def _tuning(robot, out, progress):
                         "joint_inertia_kg_m2": round(float(J), 6)}
         kcr.append(u["kcr"])
         tcr.append(u["tcr"])
+    progress("how the sample rate and the pose move joint 11's ultimate gain")
+    spread = []
+    for rate, pose_deg in ((500.0, TABLE10_POSE_DEG), (2000.0, TABLE10_POSE_DEG), (P.sample_rate, (90.0, 90.0)),
+                           (P.sample_rate, (145.0, 35.0))):
+        u = ultimate_gain(robot, 0, deg_to_rad(pose_deg), rounds=3, sample_rate=rate)
+        M = robot.reduced_inertia(deg_to_rad(pose_deg))
+        spread.append({"sample_rate_hz": rate, "pose_deg": list(pose_deg), "kcr": round(u["kcr"], 3),
+                       "tcr_s": round(u["tcr"], 4), "M11_kg_m2": round(float(M[0, 0]), 6)})
+    result["kcr_vs_rate_and_pose"] = spread
     kp, ki, kd = zn_gains(np.array(kcr), np.array(tcr))
     result["zn_gains"] = {"kp": kp.round(4).tolist(), "ki": ki.round(3).tolist(), "kd": kd.round(6).tolist()}
     print("\nZiegler-Nichols on the model (Table 11 beside):")
@@ -126,6 +135,9 @@ def _tuning(robot, out, progress):
         print(f"  joint {name}: Kcr {r['kcr_bisection']:.3f} (relay {r['kcr_relay']:.3f}, linearised {r['kcr_linearised']:.3f}; "
               f"thesis {r['thesis_kcr']}), Tcr {r['tcr_bisection_s']:.4f} s (thesis {r['thesis_tcr_s']})")
     print(f"  Table 4 PID rule -> Kp {result['zn_gains']['kp']}, Ki {result['zn_gains']['ki']}, Kd {result['zn_gains']['kd']}")
+    for r in result["kcr_vs_rate_and_pose"]:
+        print(f"  joint 11 at {r['sample_rate_hz']:g} Hz, pose {r['pose_deg']}: Kcr {r['kcr']:.3f}, Tcr {r['tcr_s']:.4f} s "
+              f"(M11 {r['M11_kg_m2']:.5f} kg m^2)")
     progress("fine tuning: ITAE, overshoot <= 5 %, +-10 V (differential evolution, batched rig)")
     ft = fine_tune(robot, P.calibration_pose, pose, duration=0.8, maxiter=10, popsize=5)
     result["fine_tuned"] = {"kp": ft["kp"].round(4).tolist(), "ki": ft["ki"].round(4).tolist(), "kd": ft["kd"].round(5).tolist(),

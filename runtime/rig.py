@@ -65,10 +65,15 @@ class Rig:
         Motor-side rotor inertia (kg m^2).
     substeps : int
         RK4 steps per sample.
+    counts_per_rev : int, optional
+        Encoder counts per revolution of the shaft it sits on (the description's by default).
+    encoder_side : {"joint", "motor"}
+        Where the encoders sit; on the motor they count N times as many per joint turn.
     """
 
     def __init__(self, robot: Robot, batch=(), q0=None, drive: str = "thesis", viscous=None, coulomb=None,
-                 stiction=None, rotor_inertia=None, substeps: int = 2, sample_rate=None, counts_per_rev=None):
+                 stiction=None, rotor_inertia=None, substeps: int = 2, sample_rate=None, counts_per_rev=None,
+                 encoder_side: str = "joint"):
         if drive not in ("thesis", "voltpaq"):
             raise ValueError(f"drive must be 'thesis' or 'voltpaq', got {drive!r}")
         P = robot.parameters
@@ -80,7 +85,12 @@ class Rig:
         self.N = P.gear_ratio
         self.ktt = P.torque_to_voltage
         self.sample_rate = float(sample_rate or P.sample_rate)
-        self.counts_per_rev = int(counts_per_rev or P.counts_per_rev)
+        if encoder_side not in ("joint", "motor"):
+            raise ValueError(f"encoder_side must be 'joint' or 'motor', got {encoder_side!r}")
+        # An encoder on the motor shaft turns N times per joint revolution.
+        per_joint_rev = int(counts_per_rev or P.counts_per_rev) * (P.gear_ratio if encoder_side == "motor" else 1)
+        self.counts_per_rev = int(round(per_joint_rev))
+        self.encoder_side = encoder_side
         self.viscous = np.broadcast_to(np.asarray(P.viscous if viscous is None else viscous, float), shape).copy()
         self.coulomb = np.broadcast_to(np.asarray(P.coulomb if coulomb is None else coulomb, float), shape).copy()
         stic = getattr(P, "stiction", None) if stiction is None else stiction
@@ -119,7 +129,7 @@ class Rig:
         return self.volts
 
     def encoder_counts(self) -> np.ndarray:
-        """Encoder counts (int64) since the start pose, per joint."""
+        """Encoder counts (int64) since the start pose, per joint (``counts_per_rev`` per joint turn)."""
         return np.floor((self.q - self.zero) * self.counts_per_rev / (2 * np.pi) + 0.5).astype(np.int64)
 
     def counts_to_angles(self, counts) -> np.ndarray:

@@ -184,3 +184,25 @@ def test_friction_fit_report_is_reproduced(robot):
     assert np.sqrt(np.mean((got - np.array(fit["printed_deg"])) ** 2)) < 0.3
     hold = holdout(robot, P.coulomb, P.viscous, P.stiction)
     assert np.allclose(hold["simulated_deg"], report["holdout_table16"]["simulated_deg"], atol=1e-9)
+
+
+def test_motor_side_encoders_count_n_times_more(robot):
+    joint = Rig(robot, q0=T10, coulomb=0.0, stiction=0.0)
+    motor = Rig(robot, q0=T10, coulomb=0.0, stiction=0.0, encoder_side="motor")
+    for r in (joint, motor):
+        r.write_volts([5.0, 0.0])
+        r.step(50)
+    assert motor.counts_per_rev == 50 * joint.counts_per_rev
+    assert abs(motor.encoder_counts()[0] - 50 * joint.encoder_counts()[0]) <= 50
+
+
+def test_cartesian_setpoint_through_inverse_kinematics(robot):
+    """Fig. 34: a tool set-point becomes joint set-points; the rig brings the tool there."""
+    from fivebar.runtime.control import joint_setpoint
+    target = np.array([0.050, 0.170])
+    sp = joint_setpoint(robot, target)
+    rig = Rig(robot, coulomb=0.0, stiction=0.0)
+    pid = PID([1.7, 2.3], [5.0, 5.0], [0.1, 0.1], dt=1e-3)
+    traj = run_on_rig(rig, pid, sp, 1.5)
+    # within the encoders' resolution: 2 pi / 4096 rad on ~0.25 m of lever is ~0.4 mm
+    assert np.linalg.norm(robot.tool_position(traj.q[-1]) - target) < 5e-4

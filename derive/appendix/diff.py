@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
 import re
 import sys
 import time
@@ -40,6 +39,7 @@ from fivebar.runtime.units import deg_to_rad, m_to_mm, mm_to_m, rad_to_deg
 
 from .. import kinematics
 from ..codegen import render
+from ..outputs import ensure_hash_seed, write_or_check
 from ..dynamics import VARIANTS, full_model
 from ..symbols import FULL, FULL_RATES, I12, I13, I22, I23, PARAMETERS, a12, a13, a22, a23, m12, m13, m22, m23
 from .latex import LatexError
@@ -542,9 +542,7 @@ def main(argv=None) -> int:
     parser.add_argument("--check", action="store_true", help="exit 1 when the committed report is stale")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
-    if os.environ.get("PYTHONHASHSEED") != "0":
-        os.execve(sys.executable, [sys.executable, "-m", "fivebar.derive.appendix.diff",
-                                   *(argv if argv is not None else sys.argv[1:])], dict(os.environ, PYTHONHASHSEED="0"))
+    ensure_hash_seed("fivebar.derive.appendix.diff", argv)
     report = Differ(quiet=args.quiet).run()
     files = {
         ROOT / "generated" / "appendix_diff.json": json.dumps(report, indent=1, sort_keys=False) + "\n",
@@ -554,19 +552,7 @@ def main(argv=None) -> int:
                                             ids_4=[g for g in dict.fromkeys(e["id"] for e in report["entries"])
                                                    if g[0] in "45"]),
     }
-    if args.check:
-        stale = [str(p.relative_to(ROOT)) for p, t in files.items() if not p.exists() or p.read_text(encoding="utf-8") != t]
-        if stale:
-            print("stale: " + ", ".join(stale) + "\nrun `make diff-appendix` and commit them", file=sys.stderr)
-            return 1
-        print("appendix report is fresh", file=sys.stderr)
-        return 0
-    for p, t in files.items():
-        p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(t, encoding="utf-8")
-        if not args.quiet:
-            print(f"wrote {p}", file=sys.stderr)
-    return 0
+    return write_or_check(files, args.check, "run `make diff-appendix` and commit them", quiet=args.quiet, root=ROOT)
 
 
 if __name__ == "__main__":
