@@ -61,7 +61,7 @@ def forward_dynamics_batch():
         qd = rng.normal(size=q.shape)
         tau = 0.01 * rng.normal(size=q.shape)
         robot.forward_dynamics(q, qd, tau)
-        seconds = _best_of(lambda: robot.forward_dynamics(q, qd, tau), 7)
+        seconds = _best_of(lambda r=robot, a=q, b=qd, c=tau: r.forward_dynamics(a, b, c), 7)
         result[f"{backend}_ns_per_state"] = round(seconds / n * 1e9, 1)
     result["target_c_ns_per_state"] = 300
     result["ok"] = result["c_ns_per_state"] <= 300

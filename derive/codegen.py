@@ -67,72 +67,72 @@ def compile_module(specs: list[FunctionSpec]) -> list[CompiledFunction]:
     replacements, reduced = sp.cse(flat, symbols=sp.numbered_symbols("cse"), order="canonical")
     repl = dict(replacements)
     repl_rank = {s: k for k, (s, _) in enumerate(replacements)}
-    compiled = []
-    for spec, (stage_slots, out_slots) in zip(specs, slots):
-        stage_expr = {st.symbol: reduced[k] for st, k in zip(spec.stages, stage_slots)}
-        stage_rank = {st.symbol: k for k, st in enumerate(spec.stages)}
-        guards = {st.symbol: st.guard for st in spec.stages if st.guard is not None}
-        outputs = [reduced[k] for k in out_slots]
-        inputs = {s for a in spec.inputs for s in a.symbols} | {s.symbol for s in spec.scalars}
+    return [_split(spec, [reduced[k] for k in stage_slots], [reduced[k] for k in out_slots], repl, repl_rank)
+            for spec, (stage_slots, out_slots) in zip(specs, slots)]
 
-        def deps(sym):
-            expr = stage_expr[sym] if sym in stage_expr else repl[sym]
-            found = set(expr.free_symbols)
-            if sym in guards:
-                found |= guards[sym].condition.free_symbols - {sym}
-            return found
 
-        def rank(sym):
-            return (0, stage_rank[sym]) if sym in stage_rank else (1, repl_rank.get(sym, -1))
+def _split(spec: FunctionSpec, stage_reduced, outputs, repl: dict, repl_rank: dict) -> CompiledFunction:
+    """One function's share of the module's CSE: what it needs, in dependency order."""
+    stage_expr = {st.symbol: e for st, e in zip(spec.stages, stage_reduced)}
+    stage_rank = {st.symbol: k for k, st in enumerate(spec.stages)}
+    guards = {st.symbol: st.guard for st in spec.stages if st.guard is not None}
+    inputs = {s for a in spec.inputs for s in a.symbols} | {s.symbol for s in spec.scalars}
 
-        # Transitive closure of what the outputs and the guards need.
-        needed: set = set()
-        todo = [s for e in outputs for s in e.free_symbols] + list(guards)
-        while todo:
-            s = todo.pop()
-            if s in needed or s in inputs:
-                continue
-            if s not in stage_expr and s not in repl:
-                raise AssertionError(f"{spec.name}: {s} is neither an input, a stage nor a CSE symbol")
-            needed.add(s)
-            todo.extend(deps(s))
-        steps: list[Step] = []
-        done: set = set()
+    def deps(sym):
+        expr = stage_expr[sym] if sym in stage_expr else repl[sym]
+        found = set(expr.free_symbols)
+        if sym in guards:
+            found |= guards[sym].condition.free_symbols - {sym}
+        return found
 
-        alias: dict = {}  # CSE symbol -> the stage that is exactly that subexpression
+    def rank(sym):
+        return (0, stage_rank[sym]) if sym in stage_rank else (1, repl_rank.get(sym, -1))
 
-        def visit(sym):
-            if sym in done or sym in inputs:
-                return
-            done.add(sym)
-            expr = stage_expr[sym] if sym in stage_expr else repl[sym]
-            if sym in stage_expr and expr in repl and expr not in done:
-                # The whole stage is a shared subexpression: emit it once, under the stage's name.
-                done.add(expr)
-                alias[expr] = sym
-                expr = repl[expr]
-            for d in sorted(expr.free_symbols | (guards[sym].condition.free_symbols - {sym} if sym in guards else set()), key=rank):
-                visit(d)
-            steps.append(Step("assign", sym, expr))
-            if sym in guards:
-                for d in sorted(guards[sym].condition.free_symbols - {sym}, key=rank):
-                    visit(d)
-                steps.append(Step("guard", sym, guards[sym].condition, guards[sym].status))
+    # Transitive closure of what the outputs and the guards need.
+    needed: set = set()
+    todo = [s for e in outputs for s in e.free_symbols] + list(guards)
+    while todo:
+        s = todo.pop()
+        if s in needed or s in inputs:
+            continue
+        if s not in stage_expr and s not in repl:
+            raise AssertionError(f"{spec.name}: {s} is neither an input, a stage nor a CSE symbol")
+        needed.add(s)
+        todo.extend(deps(s))
+    steps: list[Step] = []
+    done: set = set()
+    alias: dict = {}  # CSE symbol -> the stage that is exactly that subexpression
 
-        for st in spec.stages:
-            if st.symbol in needed:
-                visit(st.symbol)
-        for e in outputs:
-            for s in sorted(e.free_symbols, key=rank):
-                visit(s)
-        for st in steps:
-            st.expr = st.expr.xreplace(alias)
-        outputs = [e.xreplace(alias) for e in outputs]
-        before = count_operations([st.expr for st in spec.stages if st.symbol in needed] + list(spec.output))
-        after = count_operations([s.expr for s in steps if s.kind == "assign"] + outputs)
-        used = set(inputs) & ({s for st in steps for s in st.expr.free_symbols} | {s for e in outputs for s in e.free_symbols})
-        compiled.append(CompiledFunction(spec, steps, outputs, before, after, used))
-    return compiled
+    def visit(sym):
+        if sym in done or sym in inputs:
+            return
+        done.add(sym)
+        expr = stage_expr[sym] if sym in stage_expr else repl[sym]
+        if sym in stage_expr and expr in repl and expr not in done:
+            # The whole stage is a shared subexpression: emit it once, under the stage's name.
+            done.add(expr)
+            alias[expr] = sym
+            expr = repl[expr]
+        extra = guards[sym].condition.free_symbols - {sym} if sym in guards else set()
+        for d in sorted(expr.free_symbols | extra, key=rank):
+            visit(d)
+        steps.append(Step("assign", sym, expr))
+        if sym in guards:
+            steps.append(Step("guard", sym, guards[sym].condition, guards[sym].status))
+
+    for st in spec.stages:
+        if st.symbol in needed:
+            visit(st.symbol)
+    for e in outputs:
+        for s in sorted(e.free_symbols, key=rank):
+            visit(s)
+    for st in steps:
+        st.expr = st.expr.xreplace(alias)
+    outputs = [e.xreplace(alias) for e in outputs]
+    before = count_operations([st.expr for st in spec.stages if st.symbol in needed] + list(spec.output))
+    after = count_operations([s.expr for s in steps if s.kind == "assign"] + outputs)
+    used = set(inputs) & ({s for st in steps for s in st.expr.free_symbols} | {s for e in outputs for s in e.free_symbols})
+    return CompiledFunction(spec, steps, outputs, before, after, used)
 
 
 # --- Printers ---------------------------------------------------------------------------

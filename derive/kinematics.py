@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .symbols import (CHAINS, FULL, PASSIVE, a11, a12, a13, a21, a22, a23, assembly, b,
+from .symbols import (CHAINS, FULL, a11, a12, a13, a21, a22, a23, assembly, b,
                       psi11, psi12, psi21, psi22, working1, working2, x_tool, y_tool)
 
 __all__ = [

@@ -30,8 +30,8 @@ import sympy as sp
 
 from .dynamics import full_model
 from .kinematics import Stage, constraint_jacobian
-from .symbols import (ACTIVE_RATES, FULL, FULL_RATES, TORQUES, a13, a23, dpsi11, dpsi12,
-                      dpsi21, dpsi22, psi11, psi12, psi21, psi22)
+from .symbols import (ACTIVE_RATES, FULL, FULL_RATES, TORQUES, a13, a23, dpsi12,
+                      dpsi22, psi11, psi12, psi21, psi22)
 
 __all__ = ["TRIG", "trig_stages_from_angles", "trig_stages_from_closure", "Reduced", "reduced_model"]
 

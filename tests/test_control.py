@@ -119,17 +119,14 @@ def test_pid_anti_windup_and_saturation():
 
 def test_gravity_compensation_removes_the_sag(robot):
     vertical = Robot(robot.parameters.with_gravity((0.0, -9.81)), backend="c")
-    results = {}
-    for mode, ctrl in (("pd", ModelBased(vertical, kp=[20.0, 20.0], kd=[1.0, 1.0])),):
+    horizontal = Robot(robot.parameters, backend="c")  # the same PD, its model without gravity
+    final = {}
+    for name, model in (("pd+g", vertical), ("pd", horizontal)):
+        ctrl = ModelBased(model, kp=[20.0, 20.0], kd=[1.0, 1.0], mode="pd+g")
         rig = Rig(vertical, q0=T10, viscous=0.0, coulomb=0.0, stiction=0.0, counts_per_rev=2**24)
-        results["pd+g"] = run_on_rig(rig, ctrl, T10, 1.0).q[-1]
-        # Same PD without the gravity term.
-        ctrl.mode = "pd+g"
-        no_g = ModelBased(Robot(robot.parameters, backend="c"), kp=[20.0, 20.0], kd=[1.0, 1.0])
-        rig = Rig(vertical, q0=T10, viscous=0.0, coulomb=0.0, stiction=0.0, counts_per_rev=2**24)
-        results["pd"] = run_on_rig(rig, no_g, T10, 1.0).q[-1]
-    assert np.abs(results["pd+g"] - T10).max() < np.radians(0.01)
-    assert np.abs(results["pd"] - T10).max() > np.radians(0.5)
+        final[name] = run_on_rig(rig, ctrl, T10, 1.0).q[-1]
+    assert np.abs(final["pd+g"] - T10).max() < np.radians(0.01)
+    assert np.abs(final["pd"] - T10).max() > np.radians(0.5)
 
 
 def test_step_metrics_on_a_known_response():

@@ -27,8 +27,9 @@ def test_default_is_the_quanser_robot_in_si():
 
 
 def test_parameters_are_immutable():
+    import dataclasses
     p = load_description()
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         p.a12 = 1.0
 
 

@@ -375,7 +375,7 @@ class Differ:
         appendix = sp.Matrix(4, 4, lambda r, c: parse(PRINTED[f"A.{4 * r + c + 1}"]))
         acc = [sp.Symbol("dd" + s.name, real=True) for s in FULL]
         eq = {}
-        for entry_id, j in (("5.40", 1), ("5.41", 2)):
+        for entry_id in ("5.40", "5.41"):
             expr = _for_chain(parse(PRINTED[entry_id], side="middle"), 1)
             eq[entry_id] = [sp.expand(expr).coeff(a) for a in (acc[0], acc[2])]  # coefficients of psi11'', psi12''
         rows = []
