@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 
-from .errors import FivebarError
+from .errors import ConfigurationError, FivebarError
 from .robot import Robot
 from .units import deg_to_rad, m_to_mm, mm_to_m, rad_to_deg
 
@@ -35,7 +35,11 @@ def cmd_info(args) -> int:
 def cmd_fk(args) -> int:
     robot = _robot(args)
     q = deg_to_rad([args.psi11, args.psi21])
-    x, y = m_to_mm(robot.tool_position(q))
+    try:
+        x, y = m_to_mm(robot.tool_position(q))
+    except ConfigurationError as exc:
+        print(f"fivebar: error: ({args.psi11:g}, {args.psi21:g}) deg: {exc.reason}", file=sys.stderr)
+        return 2
     qt = rad_to_deg(robot.full_coordinates(q))
     print(f"tool x = {x:.3f} mm, y = {y:.3f} mm   (psi12 = {qt[2]:.3f} deg, psi22 = {qt[3]:.3f} deg)")
     return 0
@@ -43,7 +47,11 @@ def cmd_fk(args) -> int:
 
 def cmd_ik(args) -> int:
     robot = _robot(args)
-    qt = rad_to_deg(robot.inverse_kinematics(mm_to_m([args.x, args.y]), full=True))
+    try:
+        qt = rad_to_deg(robot.inverse_kinematics(mm_to_m([args.x, args.y]), full=True))
+    except ConfigurationError as exc:
+        print(f"fivebar: error: ({args.x:g}, {args.y:g}) mm: {exc.reason} {robot.working_mode}", file=sys.stderr)
+        return 2
     print("psi11 = {:.3f} deg, psi21 = {:.3f} deg, psi12 = {:.3f} deg, psi22 = {:.3f} deg".format(*qt))
     return 0
 

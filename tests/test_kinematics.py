@@ -147,3 +147,13 @@ def test_dh_product_is_eq_4_9():
     # eta's Jacobian has the k_ij of eq 5.55 in its first two rows and [I 0] below.
     J = k.eta_jacobian()
     assert J[2:, :] == sp.Matrix([[1, 0, 0, 0], [0, 1, 0, 0]])
+
+
+def test_cli_speaks_degrees_and_millimetres(capsys):
+    from fivebar.runtime.cli import main
+    assert main(["fk", "90", "90", "--backend", "numpy"]) == 0
+    assert "x = 79.043 mm, y = 229.317 mm" in capsys.readouterr().out
+    assert main(["ik", "50", "170", "--backend", "numpy"]) == 0
+    assert "psi11 = 127.991 deg" in capsys.readouterr().out
+    assert main(["ik", "500", "0", "--backend", "numpy"]) == 2
+    assert "(500, 0) mm: tool point unreachable" in capsys.readouterr().err
