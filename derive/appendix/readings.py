@@ -13,8 +13,10 @@ How the repairs were found: B.2 and B.4 by an exhaustive search over every move 
 parenthesis (each candidate parsed and evaluated against the derivation); B.1 and B.3 by
 hand, reading the nesting depth of every parenthesis against the block structure
 gamma^T M~ gamma (the same misplaced closing parenthesis as in B.2, plus one never or
-too late closed). B.5-B.8 (the reduced Coriolis entries) are left unrepaired: no single
-parenthesis move reads them right, and a search over pairs of moves did not finish.
+too late closed). B.5-B.8 (the reduced Coriolis entries, 1300-2600 characters each) are
+left unrepaired: no single parenthesis move reads them right, and a beam search (width
+12, four rounds of single edits or moves, each candidate evaluated against the thesis
+variant) found none; they keep only their literal, unparseable reading.
 """
 from __future__ import annotations
 
