@@ -181,10 +181,9 @@ class Rig:
             self.stuck[...] = False
             return
         # What friction must cancel to hold each joint still (the other joint free).
-        zero = np.zeros_like(self.qd)
         acc_free, M, drive, bias = self._accel(self.q, np.where(slow, 0.0, self.qd), np.zeros_like(self.stuck))
         other = np.stack([M[..., 0, 1] * acc_free[..., 1], M[..., 1, 0] * acc_free[..., 0]], -1)
-        need = drive - bias - other - self.viscous * zero
+        need = drive - bias - other
         self.stuck = slow & (np.abs(need) <= self.stiction)
         self.qd = np.where(self.stuck, 0.0, self.qd)
 

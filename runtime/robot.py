@@ -124,9 +124,8 @@ class Robot:
     def _checked(self, out, status, primary, masked=False):
         if masked:
             # Failed states are masked (never NaN): the mask spans each state's entries.
-            out = np.where((status != 0).reshape(status.shape + (1,) * (out.ndim - status.ndim)), 0.0, out)
-            mask = np.broadcast_to((status != 0).reshape(status.shape + (1,) * (out.ndim - status.ndim)), out.shape)
-            return np.ma.masked_array(out, mask=mask)
+            failed = (status != 0).reshape(status.shape + (1,) * (out.ndim - status.ndim))
+            return np.ma.masked_array(np.where(failed, 0.0, out), mask=np.broadcast_to(failed, out.shape))
         if np.any(status):
             bad = status != 0
             first = tuple(int(i) for i in np.argwhere(bad)[0]) if status.ndim else ()
