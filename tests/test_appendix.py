@@ -143,6 +143,8 @@ EXPECTED = {
     ("B.4", "repaired", "thesis"): ("match", "thesis-parameters-only"),
     ("B.5", "literal", "physical"): ("unparseable", None),
     ("B.5", "literal", "thesis"): ("unparseable", None),
+    ("B.5", "repaired", "physical"): ("mismatch", None),
+    ("B.5", "repaired", "thesis"): ("match", "thesis-parameters-only"),
     ("B.6", "literal", "physical"): ("unparseable", None),
     ("B.6", "literal", "thesis"): ("unparseable", None),
     ("B.7", "literal", "physical"): ("unparseable", None),

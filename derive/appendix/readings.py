@@ -13,10 +13,12 @@ How the repairs were found: B.2 and B.4 by an exhaustive search over every move 
 parenthesis (each candidate parsed and evaluated against the derivation); B.1 and B.3 by
 hand, reading the nesting depth of every parenthesis against the block structure
 gamma^T M~ gamma (the same misplaced closing parenthesis as in B.2, plus one never or
-too late closed). B.5-B.8 (the reduced Coriolis entries, 1300-2600 characters each) are
-left unrepaired: no single parenthesis move reads them right, and a beam search (width
-12, four rounds of single edits or moves, each candidate evaluated against the thesis
-variant) found none; they keep only their literal, unparseable reading.
+too late closed). B.5 by hand, term by term: its top-level terms were matched one at a
+time against the pieces of C11 = (d13 + gamma31 d33) gamma'31 + gamma41 d44 gamma'41
++ c11 + gamma31 (c13 + c31), and within the gamma41 d44 gamma'41 term the sub-terms'
+coefficients were recovered by least squares (all +-1), which fixed where its brackets
+belong. B.6-B.8 are left unrepaired: no single parenthesis move reads them right and a
+beam search found none; they keep only their literal, unparseable reading.
 """
 from __future__ import annotations
 
@@ -77,6 +79,28 @@ REPAIRS: dict[str, list[Edit]] = {
              "as in B.2: the group before 200a_{23} opens one parenthesis too early ..."),
         Edit("insert", 279, "(", "\\psi_{21}))(a_{23g}^2 m_{23} - ",
              "... and opens here instead, before the product with d44"),
+    ],
+    "B.5": [
+        Edit('delete', 249, ')', '(\\psi_{11} - \\psi_{21} - \\psi_{22}))',
+             "this ')' closes ((a13 sen + a12 sen)) before the rate bracket it multiplies ..."),
+        Edit('delete', 586, ')', '\\psi_{12} - \\psi_{21} - \\psi_{22})))',
+             '... and this one closes the first term before its division by a13 sen(...): the bracket runs on'),
+        Edit('delete', 668, '(', 'psi_{21} - \\psi_{22})) \\\\\n& \\quad - ',
+             "no group here: '- cos(psi11 + psi12)(...)/(a23 sen(...))' is the bracket's next term"),
+        Edit('insert', 1156, ')', ' \\psi_{12} - \\psi_{21} - \\psi_{22}))',
+             "the '(' before sen(psi11 + psi12) closes after its own division by a23 sen(...) ..."),
+        Edit('insert', 1630, ')', 'psi_{12} - \\psi_{21} - \\psi_{22}))))',
+             '... and the bracket and the gamma41 d44 factor close before the final / (a23 sen(...))'),
+        Edit('delete', 2003, ')', '_{13}a_{13}^2)/12 + m_{13}a_{13g}^2)',
+             "as in B.1: this ')' closes (d13 - ...) before its division by a13 sen(...)"),
+        Edit('insert', 3575, ')', '\\psi_{12} - \\psi_{21} - \\psi_{22})))',
+             'the rate bracket ((cos(psi21 + psi22) ...)) is never closed: close it ...'),
+        Edit('insert', 3575, ')', '\\psi_{12} - \\psi_{21} - \\psi_{22})))',
+             "... twice, before '+ (a_{12}a_{13g}'"),
+        Edit('insert', 3773, ')', '(\\psi_{11} - \\psi_{21} - \\psi_{22}))',
+             "close the product before its division '/ sen(...)'"),
+        Edit('insert', 4027, ')', '(\\psi_{11} - \\psi_{21} - \\psi_{22}))',
+             "close the product before its division '/ (a_{13} sen(...))'"),
     ],
 }
 
