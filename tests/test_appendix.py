@@ -150,7 +150,9 @@ EXPECTED = {
     ("B.7", "literal", "physical"): ("unparseable", None),
     ("B.7", "literal", "thesis"): ("unparseable", None),
     ("B.8", "literal", "physical"): ("unparseable", None),
-    ("B.8", "literal", "thesis"): ("unparseable", None),}
+    ("B.8", "literal", "thesis"): ("unparseable", None),
+    ("B.8", "repaired", "physical"): ("mismatch", None),
+    ("B.8", "repaired", "thesis"): ("match", "thesis-parameters-only"),}
 
 
 @pytest.fixture(scope="module")

@@ -17,8 +17,9 @@ too late closed). B.5 by hand, term by term: its top-level terms were matched on
 time against the pieces of C11 = (d13 + gamma31 d33) gamma'31 + gamma41 d44 gamma'41
 + c11 + gamma31 (c13 + c31), and within the gamma41 d44 gamma'41 term the sub-terms'
 coefficients were recovered by least squares (all +-1), which fixed where its brackets
-belong. B.6-B.8 are left unrepaired: no single parenthesis move reads them right and a
-beam search found none; they keep only their literal, unparseable reading.
+belong; B.8 the same way (C22 = (d24 + gamma42 d44) gamma'42 + gamma32 d33 gamma'32 + c22
++ gamma42 (c24 + c42)). B.6 and B.7 are left unrepaired; they keep only their literal,
+unparseable reading.
 """
 from __future__ import annotations
 
@@ -101,6 +102,42 @@ REPAIRS: dict[str, list[Edit]] = {
              "close the product before its division '/ sen(...)'"),
         Edit('insert', 4027, ')', '(\\psi_{11} - \\psi_{21} - \\psi_{22}))',
              "close the product before its division '/ (a_{13} sen(...))'"),
+    ],
+    "B.8": [
+        Edit('delete', 174, ')', '+ \\psi_{12} - \\psi_{21} - \\psi_{22})',
+             '(a23 sen(...) + a22 sen(...)) closes after a22 sen(...), not after a23 sen(...) ...'),
+        Edit('insert', 365, ')', '_{22} a_{23g} m_{23} \\cos(\\psi_{22})',
+             '... and the factor d24 + gamma42 d44 closes after cos(psi22)'),
+        Edit('delete', 721, ')', '_{21}}{dt} + \\frac{d\\psi_{22}}{dt}))',
+             'the sum ((cos cos ...)/sen + (sin sin ...)/sen) ends after its second division ...'),
+        Edit('delete', 907, ')', '_{21}}{dt} + \\frac{d\\psi_{22}}{dt}))',
+             "... so neither of these two ')' closes it early"),
+        Edit('delete', 1496, ')', '((a_{13} \\cos(\\psi_{11} + \\psi_{12})',
+             'a13 cos(psi11 + psi12)^2, the square of the cosine (as in B.5), not (a13 cos(...))^2'),
+        Edit('delete', 1553, ')', '}{dt} \\\\\n& + \\frac{d\\psi_{12}}{dt}))',
+             "the sum of the two cos^2/sin^2 terms ends after the second term's division ..."),
+        Edit('delete', 1723, ')', '}{dt} \\\\\n& + \\frac{d\\psi_{12}}{dt}))',
+             '... not before it'),
+        Edit('insert', 1793, ')', ' \\psi_{12} - \\psi_{21} - \\psi_{22}))',
+             '... here'),
+        Edit('insert', 1868, ')', '_{12} - \\psi_{21} - \\\\\n& \\psi_{22}))',
+             "close the rate bracket of gamma'42 after its division by a13 sen(...)"),
+        Edit('delete', 2524, '(', '_{12} - \\psi_{21} - \\psi_{22})) - ((',
+             'a23 cos(psi21 + psi22)^2, the square of the cosine, not (a23 cos(...))^2 ...'),
+        Edit('delete', 2559, ')', '((a_{23} \\cos(\\psi_{21} + \\psi_{22})',
+             '... (both parentheses go)'),
+        Edit('delete', 2611, ')', '_{21}}{dt} + \\frac{d\\psi_{22}}{dt}))',
+             'the ((...)/(a13 sen) + (...)/(a13 sen)) group closes after its second division ...'),
+        Edit('delete', 2786, ')', '_{21}}{dt} + \\frac{d\\psi_{22}}{dt}))',
+             '... not twice before it'),
+        Edit('delete', 2984, ')', '(\\psi_{11} + \\psi_{12} - \\psi_{21}))',
+             '(cos^2 + sin^2 terms)(a23 sen + a22 sen) is divided by a23 sen(...) as one product'),
+        Edit('delete', 3198, ')', '_{11}}{dt} + \\frac{d\\psi_{12}}{dt}))',
+             'the sum ((cos cos ...)/sen + (sin sin ...)/sen) ends after its second division ...'),
+        Edit('delete', 3384, ')', '_{11}}{dt} + \\frac{d\\psi_{12}}{dt}))',
+             '... not before it'),
+        Edit('insert', 3522, ')', '\\psi_{12} - \\psi_{21} - \\psi_{22})))',
+             "close the gamma32 d33 gamma'32 term before its final division by a13 sen(...)"),
     ],
 }
 
