@@ -105,10 +105,9 @@ class ModelBased:
 
     def joint_torque(self, setpoint, q, qd) -> np.ndarray:
         e = np.asarray(setpoint, float) - q
-        M, bias = self.robot.reduced_terms(q, qd)
         if self.mode == "pd+g":
-            G = self.robot.reduced_gravity(q)
-            return G + self.kp * e - self.kd * qd
+            return self.robot.reduced_gravity(q) + self.kp * e - self.kd * qd
+        M, bias = self.robot.reduced_terms(q, qd)
         M = M + self.reflected[..., :, None] * np.eye(2) if self.reflected.ndim else M + self.reflected * np.eye(2)
         return np.einsum("...ij,...j->...i", M, self.kp * e - self.kd * qd) + bias
 

@@ -29,7 +29,7 @@ from .experiment import ideal_pid, run_on_rig, step_metrics
 from .identify import TABLE15, TABLE16, VERTICAL_GRAVITY
 from .rig import Rig
 from .robot import Robot
-from .tuning import TABLE12_GAINS, TABLE13_GAINS, fine_tune, linearised_ultimate_gain, relay_test, ultimate_gain, zn_gains
+from .tuning import TABLE11, TABLE12_GAINS, TABLE13_GAINS, fine_tune, linearised_ultimate_gain, relay_test, ultimate_gain, zn_gains
 from .units import deg_to_rad, m_to_mm, mm_to_m, rad_to_deg
 
 TABLE6 = [(85, 0, 145.33, 119.38), (148, 32, 43.33, 109.67), (145, 35, 43.57, 121.11),
@@ -39,7 +39,6 @@ TABLE6 = [(85, 0, 145.33, 119.38), (148, 32, 43.33, 109.67), (145, 35, 43.57, 12
 TABLE7 = [(50, 170, 127.99, 48.24, -95.92, 83.73), (43, 101, 150.31, 29.94, -132.87, 125.90),
           (74, 146, 121.72, 30.31, -100.94, 98.96), (22, 192, 132.91, 67.38, -89.58, 63.93)]
 TABLE10_POSE_DEG = (133.4, 41.7)
-TABLE11 = {"11": (1.0, 0.04), "21": (2.15, 0.04)}
 
 
 class _Progress:

@@ -30,8 +30,10 @@ from .rig import Rig
 from .robot import Robot
 
 __all__ = ["classify", "ultimate_gain", "relay_test", "linearised_ultimate_gain", "zn_gains", "fine_tune",
-           "TABLE13_GAINS", "TABLE12_GAINS"]
+           "TABLE11", "TABLE13_GAINS", "TABLE12_GAINS"]
 
+#: Table 11: (Kcr, Tcr s) per joint, as printed.
+TABLE11 = {"11": (1.0, 0.04), "21": (2.15, 0.04)}
 #: (kp, ki, kd) per joint [11, 21], motor side, per rad (Tables 12 and 13).
 TABLE12_GAINS = ((0.6, 1.29), (30.0, 64.5), (0.003, 0.00645))
 TABLE13_GAINS = ((1.7, 2.3), (0.1, 0.1), (0.1, 0.1))

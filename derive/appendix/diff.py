@@ -463,10 +463,10 @@ class Differ:
         b_lsq = float((u * d).sum() / (u * u).sum())
         perp = np.abs(d[:, 0] * u[:, 1] - d[:, 1] * u[:, 0])
         # Table 12 from Table 4 (PID row) and Table 11.
-        t11 = {"11": (1.0, 0.04), "21": (2.15, 0.04)}
-        t12_printed = {"11": (0.6, 30.0, 0.003), "21": (1.29, 64.5, 0.00645)}
+        from fivebar.runtime.tuning import TABLE11, TABLE12_GAINS
+        t12_printed = {j: tuple(g[k] for g in TABLE12_GAINS) for k, j in enumerate(TABLE11)}
         t12 = {}
-        for j, (kcr, tcr) in t11.items():
+        for j, (kcr, tcr) in TABLE11.items():
             kp = 0.6 * kcr
             rule = (kp, 2 * kp / tcr, 0.125 * kp * tcr)
             t12[j] = {"Kcr": kcr, "Tcr_s": tcr, "rule": [round(v, 6) for v in rule], "printed": list(t12_printed[j]),
