@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from fivebar.contract import MODEL_STATUS
+
 from .symbols import (CHAINS, FULL, a11, a12, a13, a21, a22, a23, assembly, b,
                       psi11, psi12, psi21, psi22, working1, working2, x_tool, y_tool)
 
@@ -27,8 +29,8 @@ __all__ = [
     "inverse_kinematics_stages", "STATUS",
 ]
 
-#: Status codes returned by the generated code (0 = evaluated).
-STATUS = {"ok": 0, "no_closure": 1, "singular": 2, "unreachable": 3, "nonfinite": 4}
+#: Status codes returned by the generated model functions (0 = evaluated): fivebar/contract.py.
+STATUS = MODEL_STATUS
 
 
 @dataclass(frozen=True)

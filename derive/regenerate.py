@@ -23,9 +23,9 @@ from pathlib import Path
 
 import sympy as sp
 
-from fivebar.runtime.description import PARAMETER_ORDER, default_description_path, load_description
-from fivebar.runtime.provenance import MANIFEST_NAME, input_files, inputs_hash
-from fivebar.runtime.robot import DEFAULT_SINGULAR_TOL
+from fivebar.contract import DEFAULT_SINGULAR_TOL, PARAMETER_ORDER, RUN_STATUS
+from fivebar.description import default_description_path, load_description
+from fivebar.provenance import MANIFEST_NAME, input_files, inputs_hash
 
 from .baseline import BASELINE_COMMIT, BEFORE_STAGING
 from .codegen import compile_module, extended_data, function_data, render
@@ -63,11 +63,11 @@ def generate(quiet: bool = False) -> dict[str, str]:
     params = load_description()  # only for the MATLAB default-parameters function
     common = {
         "inputs_hash": digest,
-        "inputs": [{"name": n, "sha256": hashlib.sha256(Path(p).read_bytes()).hexdigest()} for n, p in files]
-        + [{"name": "runtime/description.py:PARAMETER_ORDER", "sha256": hashlib.sha256(" ".join(PARAMETER_ORDER).encode()).hexdigest()}],
+        "inputs": [{"name": n, "sha256": hashlib.sha256(Path(p).read_bytes()).hexdigest()} for n, p in files],
         "sympy_version": sp.__version__,
         "parameter_names": list(PARAMETER_ORDER),
         "status_codes": sorted(STATUS.items(), key=lambda kv: kv[1]),
+        "run_status_codes": sorted(RUN_STATUS.items(), key=lambda kv: kv[1]),
         "n_params": len(PARAMETER_ORDER),
         "nonfinite": STATUS["nonfinite"],
     }

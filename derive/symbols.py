@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from fivebar.runtime.description import PARAMETER_ORDER
+from fivebar.contract import PARAMETER_ORDER
 
 # Physical parameters, in the order of the generated parameter vector.
 a11, a12, a13, a21, a22, a23, b = sp.symbols("a11 a12 a13 a21 a22 a23 b", real=True)

@@ -30,27 +30,22 @@ from pathlib import Path
 
 import numpy as np
 
+from fivebar.thesis_tables import TABLE6, TABLE7, TABLE10_POSE_DEG, TABLE11, TABLE12_GAINS, TABLE13_GAINS, TABLE15, TABLE16
+
 from .control import PID, ModelBased
 from .errors import FivebarError
 from .experiment import ideal_pid, run_on_rig, step_metrics
-from .identify import DEFAULT_READOUT_TIME, TABLE15, TABLE16, VERTICAL_GRAVITY
+from .identify import DEFAULT_READOUT_TIME, VERTICAL_GRAVITY
 from .rig import Rig
 from .robot import Robot
 from .simulate import Trajectory
 from .stability import loop_stability, plant_matrices
-from .tuning import (TABLE11, TABLE12_GAINS, TABLE13_GAINS, classify, fine_tune, linearised_ultimate_gain, relay_test,
+from .tuning import (classify, fine_tune, linearised_ultimate_gain, relay_test,
                      ultimate_gain, zn_gains)
 from .units import deg_to_rad, m_to_mm, mm_to_m, rad_to_deg
 
 __all__ = ["run_demo", "TABLE6", "TABLE7", "TABLE10_POSE_DEG", "is_thesis_robot"]
 
-TABLE6 = [(85, 0, 145.33, 119.38), (148, 32, 43.33, 109.67), (145, 35, 43.57, 121.11),
-          (120, 60, 48.30, 196.14), (105, 75, 56.73, 222.70), (90, 90, 79.04, 229.32),
-          (211, 111, 51.35, 193.87)]
-# Table 7 with its x and y columns put back in place (fig. 39's captions).
-TABLE7 = [(50, 170, 127.99, 48.24, -95.92, 83.73), (43, 101, 150.31, 29.94, -132.87, 125.90),
-          (74, 146, 121.72, 30.31, -100.94, 98.96), (22, 192, 132.91, 67.38, -89.58, 63.93)]
-TABLE10_POSE_DEG = (133.4, 41.7)
 #: Where the issue's stability audit looks besides the Table 15/16 set-points.
 EXTRA_STABILITY_POSE_DEG = (90.0, 90.0)
 #: Read-out times (s) at which the Table 13 rig errors are reported (the thesis states none).

@@ -13,6 +13,9 @@ import ctypes
 
 import numpy as np
 
+from fivebar.contract import STATUS
+
+from .errors import STATUS_ERRORS, NonFiniteError
 from .simulate import (ENERGY_ATOL, ENERGY_RTOL, SimulationError, StepRejectedError, Trajectory, log_steps,
                        single_run_log)
 
@@ -105,7 +108,7 @@ class LoopEngine:
             frozen = (q_log[-1].reshape(shape), qd_log[-1].reshape(shape), np.zeros(shape))
             logs = single_run_log(logs, int(failed_at[0]), dt, frozen)
         first = int(np.argmax(status != 0))
-        cause = _status_error(int(status[first]), arrs[0][first] if int(status[first]) != 5 else q_log[0].reshape(B, 2)[first],
+        cause = _status_error(int(status[first]), arrs[0][first] if int(status[first]) != STATUS["step_rejected"] else q_log[0].reshape(B, 2)[first],
                               first, batch, failed_at[first], dt)
         raise SimulationError(Trajectory(*logs), cause, status_b, failed_b)
 
@@ -120,9 +123,8 @@ class LoopEngine:
 
 
 def _status_error(code, configuration, index, batch, step, dt):
-    from .errors import STATUS_ERRORS, NonFiniteError
     where = tuple(int(i) for i in np.unravel_index(index, batch)) if batch else ()
-    if code == 5:
+    if code == STATUS["step_rejected"]:
         return StepRejectedError(step * dt, float("nan"), float("nan"), configuration)
     return STATUS_ERRORS.get(code, NonFiniteError)(configuration, where, 1,
                                                    f"in the step from t = {step * dt:.6g} s (initial state shown)")

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fivebar.contract import MODEL_STATUS
+from fivebar.errors import DescriptionError, FivebarError  # the light root, shared with the description loader
+
 __all__ = [
     "FivebarError",
     "DescriptionError",
@@ -21,19 +24,6 @@ __all__ = [
     "CompilerNotFoundError",
     "ModelNotAvailableError",
 ]
-
-
-class FivebarError(Exception):
-    """Base class of every error raised by fivebar."""
-
-
-class DescriptionError(FivebarError, ValueError):
-    """A robot description file is missing a field, has a wrong type or an impossible value."""
-
-    def __init__(self, source: str, field: str, message: str):
-        self.source = source
-        self.field = field
-        super().__init__(f"{source}: {field}: {message}")
 
 
 class ConfigurationError(FivebarError, ValueError):
@@ -93,7 +83,8 @@ class NonFiniteError(ConfigurationError):
 
 
 #: The typed error of each status code of the generated functions (0 is ok).
-STATUS_ERRORS = {1: ClosureError, 2: SingularityError, 3: UnreachableError, 4: NonFiniteError}
+STATUS_ERRORS = {MODEL_STATUS["no_closure"]: ClosureError, MODEL_STATUS["singular"]: SingularityError,
+                 MODEL_STATUS["unreachable"]: UnreachableError, MODEL_STATUS["nonfinite"]: NonFiniteError}
 
 
 class StaleGeneratedCodeError(FivebarError, RuntimeError):

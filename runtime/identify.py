@@ -30,20 +30,17 @@ from pathlib import Path
 
 import numpy as np
 
+from fivebar.thesis_tables import TABLE13_GAINS, TABLE15, TABLE16
+
 from .control import PID
 from .errors import DescriptionError
 from .experiment import run_on_rig, step_metrics
 from .rig import Rig
 from .robot import Robot
-from .tuning import TABLE13_GAINS
 
 __all__ = ["TABLE15", "TABLE16", "VERTICAL_GRAVITY", "DEFAULT_READOUT_TIME", "MEASUREMENT_COLUMNS",
            "steady_state_errors", "fit_bounds", "fit_friction", "holdout", "read_measurements", "report"]
 
-# (set-point deg) -> (err11 deg, err21 deg, % of move 11, % of move 21), as printed.
-TABLE15 = {(90, 90): (-0.16, 0.54, 0.3, 0.9), (120, 60): (-0.45, 0.41, 1.5, 1.4),
-           (145, 35): (-0.93, 1.06, 18.6, 21.3), (148, 32): (-1.32, 0.76, 66.1, 37.9)}
-TABLE16 = {(90, 90): (0.49, 0.05, -0.8, 0.1), (145, 35): (-2.75, 2.41, 55.1, 48.2)}
 VERTICAL_GRAVITY = (0.0, -9.81)  # base x horizontal, y up
 #: When the steady-state error is read (s after the step); the thesis does not say.
 DEFAULT_READOUT_TIME = 1.5

@@ -1,24 +1,18 @@
-"""What the generated code is made from, and the check that it is what was generated.
+"""The check that the generated code the runtime loads is what `make regenerate` wrote.
 
-The model files (generated/<variant>_model.py/.c/.h, opcount.md) are made from the
-derivation (derive/, without derive/appendix, which only writes the errata report), the
-templates that render them and the parameter order of runtime/description.py. Their
-header names those inputs and a SHA-256 over them (:func:`inputs_hash`). They are *not*
-made from robots/*.toml: the generated code takes the parameters at run time, so editing
-a mass or a sample rate never asks for a regeneration. The default parameter vector is a
-file of its own (generated/default_parameters.json), stamped with the TOML's hash.
-
-generated/MANIFEST.json records, per generated file, its SHA-256 and the hash of its
-inputs. :func:`verify_generated` refuses a generated file that is missing, hand-edited or
-made from other sources. Only hashlib, json and importlib are used here: the runtime
-never imports SymPy.
+What the generated files are made from, and the hash over those inputs, is defined in
+:mod:`fivebar.provenance` (shared with derive/, re-exported here). generated/MANIFEST.json
+records, per generated file, its SHA-256 and the hash of its inputs. :func:`verify_generated`
+refuses a generated file that is missing, hand-edited or made from other sources. Only
+hashlib, json and importlib are used here: the runtime never imports SymPy.
 """
 from __future__ import annotations
 
-import hashlib
 import json
 from importlib import resources
 from pathlib import Path
+
+from fivebar.provenance import MANIFEST_NAME, MODEL_TEMPLATES, file_hash, input_files, inputs_hash
 
 from .errors import StaleGeneratedCodeError
 
@@ -26,60 +20,12 @@ __all__ = ["input_files", "inputs_hash", "file_hash", "manifest", "verify_genera
            "MODEL_TEMPLATES",
            "MANIFEST_NAME", "FIX_CHECKOUT", "FIX_INSTALLED"]
 
-#: The templates that render the model files and the closed loop (not templates/errata.md.j2).
-MODEL_TEMPLATES = (
-    "c_header.h.j2", "c_source.c.j2", "header_comment.j2", "loop.c.j2", "matlab_computed_torque.m.j2",
-    "matlab_default_parameters.m.j2", "matlab_function.m.j2", "matlab_pid_step.m.j2", "numpy_module.py.j2",
-    "opcount.md.j2",
-)
-MANIFEST_NAME = "MANIFEST.json"
 FIX_CHECKOUT = "in a source checkout run `make regenerate` (and commit generated/)"
 FIX_INSTALLED = "for an installed package reinstall it (pip install --force-reinstall fivebar-codegen)"
 
 
 def _root(package: str) -> Path:
     return Path(str(resources.files(package)))
-
-
-def input_files() -> list[tuple[str, Path]]:
-    """(name as in the repository, path) of every file the model files are made from, sorted."""
-    found = []
-    derive = _root("fivebar.derive")
-    for path in derive.rglob("*.py"):
-        rel = path.relative_to(derive)
-        if "__pycache__" in rel.parts or rel.parts[0] == "appendix":
-            continue
-        found.append((f"derive/{rel.as_posix()}", path))
-    templates = _root("fivebar.templates")
-    found += [(f"templates/{name}", templates / name) for name in MODEL_TEMPLATES]
-    return sorted(found)
-
-
-def _parameter_order_entry() -> bytes:
-    from .description import PARAMETER_ORDER  # the only part of description.py the models use
-
-    return " ".join(PARAMETER_ORDER).encode()
-
-
-def file_hash(path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def inputs_hash(files=None) -> str:
-    """SHA-256 (hex) over the names and contents of the model files' inputs.
-
-    The inputs are :func:`input_files` and the parameter order (PARAMETER_ORDER of
-    runtime/description.py, the layout of the parameter vector).
-    """
-    digest = hashlib.sha256()
-    entries = [(name, file_hash(path)) for name, path in (files if files is not None else input_files())]
-    entries.append(("runtime/description.py:PARAMETER_ORDER", hashlib.sha256(_parameter_order_entry()).hexdigest()))
-    for name, sha in sorted(entries):
-        digest.update(name.encode())
-        digest.update(b"\0")
-        digest.update(sha.encode())
-        digest.update(b"\n")
-    return digest.hexdigest()
 
 
 def manifest(folder=None) -> dict:

@@ -17,14 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
+from fivebar.contract import DEFAULT_SINGULAR_TOL  # |sin(angle 13-23)| below it is refused as singular
+
 from .backend import load_backend
 from .description import PARAMETER_ORDER, Parameters, load_description
 from .errors import STATUS_ERRORS, ClosureError, NonFiniteError, UnreachableError
 
 __all__ = ["Robot", "DEFAULT_SINGULAR_TOL"]
 
-#: States with |sin(angle between links 13 and 23)| below this are refused as singular.
-DEFAULT_SINGULAR_TOL = 1e-4
 
 
 #: A tool point returned by the inverse kinematics must map back onto itself this closely (m).

@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fivebar.contract import STATUS
+
 from .errors import STATUS_ERRORS, FivebarError, NonFiniteError
 
 __all__ = ["Trajectory", "SimulationError", "StepRejectedError", "rk4", "integrate", "ENERGY_ATOL", "ENERGY_RTOL",
@@ -273,7 +275,7 @@ def integrate(robot, q0, qd0, dt: float, steps: int, torque, log_every: int = 1,
                     q = np.where(rejected[..., None], sq, q)
                     qd = np.where(rejected[..., None], sv, qd)
                     z = np.where(rejected[..., None], sz, z)
-                    status = np.where(rejected, 5, status)
+                    status = np.where(rejected, STATUS["step_rejected"], status)
                     failed_at = np.where(rejected, k - 1, failed_at)
                     if cause is None:
                         w = tuple(int(i) for i in np.argwhere(rejected)[0]) if rejected.ndim else ()
@@ -306,7 +308,7 @@ def integrate(robot, q0, qd0, dt: float, steps: int, torque, log_every: int = 1,
             z = np.where(alive[..., None], z_new, z)
     except _TorqueFailure as fail:
         cause = fail.cause
-        status = np.where(alive, 6, status)
+        status = np.where(alive, STATUS["controller_failed"], status)
         failed_at = np.where(alive, k, failed_at)
     n = last_logged + 1
     logs = (t_log[:n], q_log[:n], qd_log[:n], z_log[:n], tau_log[:n])

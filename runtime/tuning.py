@@ -24,6 +24,8 @@ import time
 import numpy as np
 from scipy.optimize import brentq, differential_evolution
 
+from fivebar.thesis_tables import TABLE11, TABLE12_GAINS, TABLE13_GAINS
+
 from .control import PID
 from .experiment import run_on_rig
 from .rig import Rig
@@ -32,11 +34,6 @@ from .robot import Robot
 __all__ = ["classify", "ultimate_gain", "relay_test", "linearised_ultimate_gain", "zn_gains", "fine_tune",
            "TABLE11", "TABLE13_GAINS", "TABLE12_GAINS"]
 
-#: Table 11: (Kcr, Tcr s) per joint, as printed.
-TABLE11 = {"11": (1.0, 0.04), "21": (2.15, 0.04)}
-#: (kp, ki, kd) per joint [11, 21], motor side, per rad (Tables 12 and 13).
-TABLE12_GAINS = ((0.6, 1.29), (30.0, 64.5), (0.003, 0.00645))
-TABLE13_GAINS = ((1.7, 2.3), (0.1, 0.1), (0.1, 0.1))
 
 
 def classify(t, e, skip: float = 0.05):

@@ -47,7 +47,7 @@ def test_headers_name_inputs_and_hash():
     for name in ("physical_model.py", "physical_model.c", "physical_model.h", "opcount.md"):
         head = (GENERATED / name).read_text(encoding="utf-8")[:4000]
         assert f"Inputs hash (SHA-256 over the files below): {h}" in head
-        assert "derive/reduction.py" in head and "runtime/description.py:PARAMETER_ORDER" in head
+        assert "derive/reduction.py" in head and "fivebar/contract.py" in head
         # Made from the derivation, not from a robot's numbers nor from the errata report.
         assert "robots/" not in head and "derive/appendix" not in head and "errata.md.j2" not in head
         assert "templates/c_source.c.j2" in head and "SymPy 1.14.0" in head
@@ -135,3 +135,37 @@ def test_opcount_report_lists_every_function():
     for name in m.FUNCTIONS:
         row = re.search(rf"\| physical \| `{name}` \| (\d+) \| (\d+) \|", text)
         assert row, name
+
+
+def test_derive_never_imports_the_runtime():
+    """derive/ (and the light top-level package) read the shared contract, not fivebar.runtime:
+    no import statement names it, and importing the derivation and the errata report loads none of it."""
+    import ast
+    roots = [Path(str(resources.files("fivebar.derive"))), Path(str(resources.files("fivebar")))]
+    offenders = []
+    for root in roots:
+        files = root.rglob("*.py") if root.name == "derive" else root.glob("*.py")
+        for path in files:
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                         else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+                offenders += [f"{path.name}: {n}" for n in names if n.startswith("fivebar.runtime")]
+    assert offenders == []
+    code = ("import sys, fivebar.derive.regenerate, fivebar.derive.appendix.diff; "
+            "print(sorted(m for m in sys.modules if m.startswith('fivebar.runtime')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_status_codes_come_from_the_contract():
+    """Every status code of fivebar/contract.py, run statuses included, is emitted into the
+    generated NumPy module and the C header with its number; the loop uses the names."""
+    from fivebar.contract import MODEL_STATUS, RUN_STATUS
+    from fivebar.generated import physical_model
+    assert physical_model.STATUS_CODES == {v: k for k, v in MODEL_STATUS.items()}
+    assert physical_model.RUN_STATUS_CODES == {v: k for k, v in RUN_STATUS.items()}
+    header = (GENERATED / "physical_model.h").read_text()
+    for name, code in {**MODEL_STATUS, **RUN_STATUS}.items():
+        assert f"#define FIVEBAR_STATUS_{name.upper()} {code}\n" in header
+    loop = (GENERATED / "physical_loop.c").read_text()
+    assert "st_run = FIVEBAR_STATUS_STEP_REJECTED" in loop and "st_run = 5" not in loop and "st_run = 6" not in loop

@@ -32,16 +32,17 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from fivebar.runtime import Robot
-from fivebar.runtime.description import load_description
-from fivebar.runtime.errors import FivebarError
-from fivebar.runtime.units import deg_to_rad, m_to_mm, mm_to_m, rad_to_deg
+from fivebar.description import load_description
+from fivebar.errors import FivebarError
+from fivebar.thesis_tables import TABLE6, TABLE7, TABLE11, TABLE12_GAINS, THESIS_POSES_DEG
+from fivebar.units import deg_to_rad, m_to_mm, mm_to_m, rad_to_deg
 
 from .. import kinematics
 from ..codegen import render
 from ..outputs import ensure_hash_seed, write_or_check
 from ..dynamics import VARIANTS, full_model
 from ..symbols import FULL, FULL_RATES, I12, I13, I22, I23, PARAMETERS, a12, a13, a22, a23, m12, m13, m22, m23
+from .model import GeneratedModel
 from .latex import LatexError
 from .latex import parse as _parse_latex
 from .printed import PRINTED
@@ -58,9 +59,6 @@ def parse(text: str, side: str = "rhs") -> sp.Expr:
     return _parse_latex(text, side=side, symbols=dict(SYMBOLS))
 REL_TOL = 1e-9
 N_STATES = 60
-#: The thesis's tabulated active poses (deg): Table 6 rows 1-6, Table 7, Tables 10, 14, 15, 16.
-THESIS_POSES_DEG = [(85, 0), (148, 32), (145, 35), (120, 60), (105, 75), (90, 90), (127.99, 48.24), (150.31, 29.94),
-                    (121.72, 30.31), (132.91, 67.38), (133.4, 41.7), (150, 30)]
 #: Their bounding box (deg): the robot's operating range as the thesis uses it.
 OPERATING_BOX_DEG = [[85.0, 150.31], [0.0, 90.0]]
 ROD = {I12: m12 * a12**2 / 12, I13: m13 * a13**2 / 12, I22: m22 * a22**2 / 12, I23: m23 * a23**2 / 12}
@@ -78,7 +76,7 @@ def _fmt(x):
 class States:
     """Consistent states of a robot: q~, q~' (60 x 4) and the derived reduced M, C."""
 
-    def __init__(self, robot: Robot, n=N_STATES, seed=7):
+    def __init__(self, robot: GeneratedModel, n=N_STATES, seed=7):
         rng = np.random.default_rng(seed)
         q = []
         while len(q) < n:
@@ -176,10 +174,10 @@ class Differ:
         self.quiet = quiet
         self.start = time.perf_counter()
         self.params = load_description()
-        self.robots = {v: Robot(self.params, backend="c", model=v) for v in VARIANTS}
+        self.robots = {v: GeneratedModel(self.params, v) for v in VARIANTS}
         self.states = {v: States(self.robots[v]) for v in VARIANTS}
         other = dataclasses.replace(self.params, **OTHER_LENGTHS)
-        self.other_robots = {v: Robot(other, backend="c", model=v) for v in VARIANTS}
+        self.other_robots = {v: GeneratedModel(other, v) for v in VARIANTS}
         self.other_states = {v: States(self.other_robots[v]) for v in VARIANTS}
         self.records = []
 
@@ -472,7 +470,6 @@ class Differ:
     # tables ------------------------------------------------------------------------------
 
     def tables(self):
-        from fivebar.runtime.demo import TABLE6, TABLE7
         robot = self.robots["physical"]
         t6 = []
         for psi11, psi21, x, y in TABLE6:
@@ -500,7 +497,7 @@ class Differ:
             t7.append(row)
         # b from Table 6, rows 1-6: least squares of the tool offset along link 13.
         P0 = dataclasses.replace(self.params, b=0.0)
-        r0 = Robot(P0, backend="c")
+        r0 = GeneratedModel(P0)
         qs = deg_to_rad([r[:2] for r in TABLE6[:6]])
         closure = r0.tool_position(qs)
         qt = r0.full_coordinates(qs)
@@ -509,7 +506,6 @@ class Differ:
         b_lsq = float((u * d).sum() / (u * u).sum())
         perp = np.abs(d[:, 0] * u[:, 1] - d[:, 1] * u[:, 0])
         # Table 12 from Table 4 (PID row) and Table 11.
-        from fivebar.runtime.tuning import TABLE11, TABLE12_GAINS
         t12_printed = {j: tuple(g[k] for g in TABLE12_GAINS) for k, j in enumerate(TABLE11)}
         t12 = {}
         for j, (kcr, tcr) in TABLE11.items():

@@ -15,8 +15,9 @@ import itertools
 
 import numpy as np
 
-from fivebar.runtime.errors import FivebarError
-from fivebar.runtime.robot import Robot
+from fivebar.errors import FivebarError
+
+from .model import GeneratedModel
 
 __all__ = ["table6_hypotheses", "table7_hypotheses"]
 
@@ -29,8 +30,7 @@ def _variants(params):
     out = []
     for asm, no_tool in itertools.product((params.assembly, -params.assembly), (False, True)):
         name = (f"assembly {asm:+d}" if asm != params.assembly else "") + (", closure point (b = 0)" if no_tool else "")
-        out.append((name.strip(", "), Robot(dataclasses.replace(params, assembly=asm, b=0.0 if no_tool else params.b),
-                                            backend="numpy")))
+        out.append((name.strip(", "), GeneratedModel(dataclasses.replace(params, assembly=asm, b=0.0 if no_tool else params.b))))
     return out
 
 
@@ -109,7 +109,7 @@ def table7_hypotheses(params, point_mm, printed_deg, tol_deg=0.01) -> dict:
     q11, q21, q12, q22 = np.radians(pr)
     c1 = np.array([P.a11 + P.a12 * np.cos(q11) + P.a13 * np.cos(q11 + q12), P.a12 * np.sin(q11) + P.a13 * np.sin(q11 + q12)])
     c2 = np.array([P.a21 + P.a22 * np.cos(q21) + P.a23 * np.cos(q21 + q22), P.a22 * np.sin(q21) + P.a23 * np.sin(q21 + q22)])
-    base = Robot(P, backend="numpy")
+    base = GeneratedModel(P)
     closed = np.degrees(base.full_coordinates(np.radians(pr[:2])))
     shift = [round(float((pr[0] + pr[2]) - (closed[0] + closed[2])), 3), round(float((pr[1] + pr[3]) - (closed[1] + closed[3])), 3)]
     results, tried = [], 0

@@ -6,7 +6,7 @@ derivation can import it; it never imports SymPy or NumPy. Every field is
 is defined in (no silent conversion of millimetres), and the source says where the number
 comes from (a source starting with "assumed" marks an assumed value).
 
-What is refused, always as a :class:`~fivebar.runtime.errors.DescriptionError` naming the
+What is refused, always as a :class:`~fivebar.errors.DescriptionError` naming the
 file and the field (``<file>: <field>: <what is wrong and what is allowed>``):
 
 - file problems: no such file, a directory or other non-regular file, unreadable
@@ -65,20 +65,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
+from .contract import PARAMETER_ORDER
 from .errors import DescriptionError
 
 __all__ = ["Parameters", "load_description", "parse_description", "default_description_path", "PARAMETER_ORDER",
            "RANGES", "CALIBRATION_SINGULAR_MARGIN", "closure_point", "MAX_FILE_BYTES"]
 
-#: Order of the physical parameter vector handed to the generated code. The generated
-#: modules carry the same tuple and the runtime checks that they agree.
-PARAMETER_ORDER = (
-    "a11", "a12", "a13", "a21", "a22", "a23", "b",
-    "m12", "m13", "m22", "m23",
-    "a12g", "a13g", "a22g", "a23g",
-    "I12", "I13", "I22", "I23",
-    "gx", "gy",
-)
 
 _LINKS = ("12", "13", "22", "23")
 _TWO_PI = 2.0 * math.pi

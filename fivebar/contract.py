@@ -1,0 +1,42 @@
+"""The contract between the derivation, the generated code and the runtime: one definition.
+
+Light on purpose (no NumPy, no SymPy): ``derive/`` reads it to emit the generated modules,
+``runtime/`` reads it (directly or through the generated modules, which carry the same
+values) to interpret what the generated code returns. It is one of the inputs the
+generated files are hashed from (:mod:`fivebar.provenance`), so editing it marks them stale.
+"""
+from __future__ import annotations
+
+__all__ = ["PARAMETER_ORDER", "STATUS", "MODEL_STATUS", "RUN_STATUS", "STATUS_TEXT", "DEFAULT_SINGULAR_TOL"]
+
+#: Order of the physical parameter vector handed to the generated code (eq 5.31's links,
+#: chain 1 then chain 2, then the tool offset b, masses, centres of mass, inertias, gravity).
+PARAMETER_ORDER = (
+    "a11", "a12", "a13", "a21", "a22", "a23", "b",
+    "m12", "m13", "m22", "m23",
+    "a12g", "a13g", "a22g", "a23g",
+    "I12", "I13", "I22", "I23",
+    "gx", "gy",
+)
+
+#: Status of one evaluated state, as every generated model function returns it (0 is ok).
+MODEL_STATUS = {"ok": 0, "no_closure": 1, "singular": 2, "unreachable": 3, "nonfinite": 4}
+
+#: Further statuses of one simulated run (the closed loops, NumPy and C).
+RUN_STATUS = {
+    "step_rejected": 5,      # the energy step guard refused an RK4 step
+    "controller_failed": 6,  # the controller's torque could not be computed (e.g. its model at a singular pose)
+}
+
+#: Every status code by name.
+STATUS = {**MODEL_STATUS, **RUN_STATUS}
+
+#: What each code means, for messages and generated comments.
+STATUS_TEXT = {
+    0: "ok", 1: "no closure", 2: "singular", 3: "unreachable", 4: "non-finite",
+    5: "step rejected by the energy guard", 6: "controller failure",
+}
+
+#: |sin| of the angle between links 13 and 23 below which a configuration counts as
+#: singular (type II) by default (Robot's ``singular_tol``).
+DEFAULT_SINGULAR_TOL = 1e-4
