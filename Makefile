@@ -5,6 +5,7 @@ VENV   := .venv
 VPY    := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
+INSTALL_MINUTES := 1-3
 
 .PHONY: help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench demo clean
 
@@ -18,10 +19,15 @@ help:
 	@echo "make wheel-check      build the wheel, install it (not editable) in a fresh venv, run the CLI and README from it"
 	@echo "make bench            benchmarks; figures written to out/bench/results.json (bench/results.json is the committed record)"
 
+# Once per clone: pip's own lines show each package as it is collected and installed.
 $(STAMP): pyproject.toml setup.py
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "fivebar needs Python >= 3.11; this is " + sys.version.split()[0] + " (make PYTHON=python3.12 ...)")'
+	@echo "fivebar: creating $(VENV) and installing numpy, scipy, matplotlib, ezdxf, cffi, sympy, jinja2, pytest, hypothesis, control into it"
+	@echo "fivebar: (once per clone; about $(INSTALL_MINUTES) min, mostly downloads -- longer on a slow network or a busy machine)"
 	$(PYTHON) -m venv $(VENV)
-	$(VPY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	$(VPY) -m pip install --disable-pip-version-check --progress-bar on -e '.[test]'
 	@touch $(STAMP)
+	@echo "fivebar: installed; the command is $(VENV)/bin/fivebar (or run '. $(VENV)/bin/activate' once, then fivebar)"
 
 venv: $(STAMP)
 

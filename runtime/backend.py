@@ -20,6 +20,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import time
 import warnings
 from functools import lru_cache
 from importlib import resources
@@ -80,7 +81,9 @@ def generated_module(model: str):
         if module.INPUTS_HASH != _current_hash():
             raise StaleGeneratedCodeError(
                 f"generated/{model}_model.py was made from other sources (inputs hash {module.INPUTS_HASH[:12]}..., "
-                f"installed sources {_current_hash()[:12]}...): {FIX_CHECKOUT}; {FIX_INSTALLED}")
+                f"installed sources {_current_hash()[:12]}...): derive/, the model templates or the parameter order "
+                f"changed since generated/ was written (a comment counts); {FIX_CHECKOUT}; {FIX_INSTALLED}; "
+                "while editing, FIVEBAR_SKIP_HASH_CHECK=1 loads the stale code")
         # The file itself is what `make regenerate` wrote (not edited by hand, not damaged).
         verify_generated(f"{model}_model.py", current_hash=_current_hash())
     return module
@@ -196,6 +199,19 @@ def _install(built: Path, target: Path, meta: dict) -> None:
     os.replace(tmp_meta, target.with_suffix(".json"))
 
 
+#: What the first compile of a variant's library takes (measured: 7 s on 2 cores at load
+#: 1.7; the extension for single calls about 2 s more), for the progress line.
+COMPILE_SECONDS_HINT = "10 s, longer on a busy machine"
+
+
+def _progress(text: str) -> float:
+    """One line on stderr for a step that takes seconds (``FIVEBAR_QUIET=1`` silences it);
+    returns the start time (time.perf_counter)."""
+    if os.environ.get("FIVEBAR_QUIET") != "1":
+        print(f"fivebar: {text}", file=sys.stderr, flush=True)
+    return time.perf_counter()
+
+
 def compile_library(model: str, required: bool = True) -> Path:
     """Compile generated/<model>_loop.c (the kernels and the closed loop) into the cache.
 
@@ -220,6 +236,8 @@ def compile_library(model: str, required: bool = True) -> Path:
     fd, tmp = tempfile.mkstemp(suffix=".so", prefix=f".{model}-", dir=root)
     os.close(fd)
     cmd = [compiler, *flags, "-I", str(src.parent), "-o", tmp, str(src), "-lm"]
+    start = _progress(f"compiling the C backend ({model}) once into {root} (about {COMPILE_SECONDS_HINT}; "
+                      "later runs load it from there)...")
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
@@ -230,6 +248,7 @@ def compile_library(model: str, required: bool = True) -> Path:
         for leftover in (tmp,):
             if os.path.exists(leftover):
                 os.unlink(leftover)
+    _progress(f"compiled the C backend ({model}) in {time.perf_counter() - start:.1f} s")
     return target
 
 
@@ -382,9 +401,12 @@ def _api_module(backend: "CBackend"):
             src = library_sources(backend.model)[1]
             ffi.set_source(name, f'#include "{src.name}"', include_dirs=[str(src.parent)],
                            extra_compile_args=["-O2", "-std=c99"])
+            start = _progress(f"building the single-call extension ({backend.model}) once into {lib_path.parent} "
+                              "(about 2 s)...")
             with tempfile.TemporaryDirectory(dir=lib_path.parent) as tmp:
                 _install(Path(ffi.compile(tmpdir=tmp, verbose=False)), target,
                          {"key": meta["key"], "model": backend.model})
+            _progress(f"built the single-call extension in {time.perf_counter() - start:.1f} s")
             if not _verified(target, sidecar, meta["key"]):
                 return None
         spec = importlib.util.spec_from_file_location(name, target)
@@ -414,6 +436,10 @@ def load_backend(backend: str, model: str):
         return NumpyBackend(model)
     if backend == "c":
         return _c_backend(model)
+    # The NumPy module first: when it is stale (derive/ or templates/ edited since the last
+    # regenerate -- a comment counts), the C code is stale for the same reason and falling
+    # back would only fail a second time; say it once, with what to do.
+    generated_module(model)
     try:
         return _c_backend(model, required=False)
     except (BackendError, StaleGeneratedCodeError) as exc:

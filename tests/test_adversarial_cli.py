@@ -395,3 +395,24 @@ def test_subprocess_exit_status(tmp_path, argv, fragment):
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and proc.stdout == ""
     assert len(proc.stderr.splitlines()) == 1 and fragment in proc.stderr
+
+
+def test_stale_derivation_is_said_once_without_a_numpy_fallback(capsys, monkeypatch):
+    """Issue 20: a comment edited in derive/ changes the inputs hash; `auto` used to warn "C
+    backend unavailable, using NumPy" and then fail on the NumPy module, stale for the same
+    reason. Now: one error saying what changed and what to do, no fallback warning."""
+    import warnings
+
+    from fivebar.runtime import backend as backend_mod
+    backend_mod.generated_module.cache_clear()
+    monkeypatch.setattr(backend_mod, "_current_hash", lambda: "0" * 64)
+    monkeypatch.setattr(backend_mod, "_C_BACKENDS", {})
+    monkeypatch.setattr(backend_mod, "_warned_fallback", False)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            line = user_error(capsys, "generated/physical_model.py was made from other sources", "fk", "90", "90")
+    finally:
+        backend_mod.generated_module.cache_clear()
+    assert not [w for w in caught if "using NumPy" in str(w.message)], [str(w.message) for w in caught]
+    assert "a comment counts" in line and "make regenerate" in line and "FIVEBAR_SKIP_HASH_CHECK=1" in line

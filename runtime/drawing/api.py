@@ -20,6 +20,7 @@ import csv
 import json
 import os
 import shutil
+import sys
 import tempfile
 import time
 import warnings
@@ -190,6 +191,9 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
         except ValueError as exc:
             raise DrawingError(str(exc)) from None
         plan = make_plan(robot, strokes_m, limits, min_conditioning=min_conditioning)
+        print(f"fivebar: drawing: {len(strokes_m)} strokes planned, {plan.duration:.1f} s of robot time; "
+              + ("previewing the plan..." if controller is None else "streaming it through the emulated board..."),
+              file=sys.stderr, flush=True)
         if controller is None:
             from .client import Trace
             trace = Trace(t=plan.t.copy(), q=plan.q.copy(), volts=np.zeros_like(plan.q), controller="none (preview)")
@@ -239,6 +243,8 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             "failure": trace.failure,
         }
         if tmp is not None:
+            print(f"fivebar: drawing: traced in {time.perf_counter() - wall0:.1f} s; writing drawing.png"
+                  + (" and the drawing.gif animation..." if gif else "..."), file=sys.stderr, flush=True)
             _write_outputs(tmp, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames)
         summary["wall_time_s"] = time.perf_counter() - wall0
         if tmp is not None:
