@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import BackendError, CompilerNotFoundError, ModelNotAvailableError, StaleGeneratedCodeError
+from .errors import BackendError, CompilerNotFoundError, InputError, ModelNotAvailableError, StaleGeneratedCodeError
 from .provenance import FIX_CHECKOUT, FIX_INSTALLED, inputs_hash, verify_generated
 
 __all__ = ["load_backend", "NumpyBackend", "CBackend", "cache_dir", "BACKENDS"]
@@ -431,7 +431,7 @@ def load_backend(backend: str, model: str):
     """
     global _warned_fallback
     if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+        raise InputError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
     if backend == "numpy":
         return NumpyBackend(model)
     if backend == "c":

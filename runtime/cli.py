@@ -186,15 +186,48 @@ def cmd_info(args) -> int:
     return 0
 
 
+# --- unit slips: say what was assumed and what was probably meant --------------------------
+
+#: Below this (mm) in both coordinates a tool point is almost certainly metres.
+METRES_HINT_MM = 1.0
+
+
+def _looks_like_radians(angles_deg) -> bool:
+    """Both angles within a turn in radians and not whole degrees: probably radians."""
+    return all(abs(a) <= 2 * math.pi and a != int(a) for a in angles_deg)
+
+
+def _radians_hint(psi11: float, psi21: float) -> str:
+    return (f"fk takes degrees; if ({psi11:g}, {psi21:g}) are radians, that is "
+            f"`fivebar fk {math.degrees(psi11):.3f} {math.degrees(psi21):.3f}`")
+
+
+def _metres_hint(robot, x_mm: float, y_mm: float) -> str:
+    """A hint when the point looks like metres (and the point in millimetres is reachable), else ''."""
+    if max(abs(x_mm), abs(y_mm)) >= METRES_HINT_MM or (x_mm == 0 and y_mm == 0):
+        return ""
+    from .units import mm_to_m
+    try:
+        robot.inverse_kinematics(mm_to_m([x_mm * 1e3, y_mm * 1e3]))
+    except ConfigurationError:
+        return ""
+    return (f"ik takes millimetres; ({x_mm:g}, {y_mm:g}) look like metres: did you mean "
+            f"`fivebar ik {x_mm * 1e3:g} {y_mm * 1e3:g}`?")
+
+
 def cmd_fk(args) -> int:
     from .units import deg_to_rad, m_to_mm, rad_to_deg
     robot = _robot(args)
     q = deg_to_rad([args.psi11, args.psi21])
+    radians = _looks_like_radians((args.psi11, args.psi21))
     try:
         x, y = m_to_mm(robot.tool_position(q))
         qt = rad_to_deg(robot.full_coordinates(q))
     except ConfigurationError as exc:
-        raise UsageError(f"({args.psi11:g}, {args.psi21:g}) deg: {exc.reason}") from None
+        hint = f"; {_radians_hint(args.psi11, args.psi21)}" if radians else ""
+        raise UsageError(f"({args.psi11:g}, {args.psi21:g}) deg: {exc.reason}{hint}") from None
+    if radians:
+        print(f"fivebar: warning: {_radians_hint(args.psi11, args.psi21)}", file=sys.stderr)
     print(f"tool x = {x:.3f} mm, y = {y:.3f} mm   (psi12 = {qt[2]:.3f} deg, psi22 = {qt[3]:.3f} deg)")
     return 0
 
@@ -214,7 +247,8 @@ def cmd_ik(args) -> int:
         q = robot.inverse_kinematics(point, full=True)
         back = m_to_mm(robot.tool_position(q[:2]))
     except ConfigurationError as exc:
-        raise UsageError(f"{where}: {exc.reason} {robot.working_mode}") from None
+        hint = _metres_hint(robot, args.x, args.y)
+        raise UsageError(f"{where}: {exc.reason} {robot.working_mode}" + (f"; {hint}" if hint else "")) from None
     miss = float(np.hypot(*(back - np.array([args.x, args.y]))))
     if not miss <= IK_CHECK_TOL_MM:
         raise UsageError(f"{where}: no configuration of working mode {robot.working_mode} and assembly mode "

@@ -10,6 +10,8 @@ import numpy as np
 
 __all__ = [
     "FivebarError",
+    "InputError",
+    "UnitWarning",
     "DescriptionError",
     "ConfigurationError",
     "ClosureError",
@@ -25,6 +27,17 @@ __all__ = [
 
 class FivebarError(Exception):
     """Base class of every error raised by fivebar."""
+
+
+class InputError(FivebarError, ValueError):
+    """An argument of the wrong shape, type or value (not a configuration the model refuses:
+    those are :class:`ConfigurationError`). Still a ``ValueError``."""
+
+
+class UnitWarning(UserWarning):
+    """An input that is valid but implausible in the unit fivebar assumes (degrees given to
+    a radian API, metres to a millimetre command): the warning names what was assumed and
+    what was probably meant. The input is used as given."""
 
 
 class DescriptionError(FivebarError, ValueError):

@@ -13,13 +13,15 @@ offending configuration; no NaN is ever returned.
 from __future__ import annotations
 
 import math
+import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from .backend import load_backend
 from .description import PARAMETER_ORDER, Parameters, load_description
-from .errors import STATUS_ERRORS, ClosureError, NonFiniteError, UnreachableError
+from .errors import STATUS_ERRORS, ClosureError, InputError, NonFiniteError, UnitWarning, UnreachableError
 
 __all__ = ["Robot", "DEFAULT_SINGULAR_TOL"]
 
@@ -31,25 +33,52 @@ DEFAULT_SINGULAR_TOL = 1e-4
 IK_ROUND_TRIP_TOL = 1e-9
 
 
+#: Inputs that are angles (rad): a magnitude above ANGLE_HINT_LIMIT is probably degrees.
+_ANGLE_INPUTS = frozenset({"q", "qt"})
+#: |angle| (rad) beyond which an angle input draws a UnitWarning: two full turns, which no
+#: joint between stops reaches (a simulation may wrap past one), while [90, 90] is almost
+#: certainly degrees.
+ANGLE_HINT_LIMIT = 4.0 * math.pi
+
+
 def _states(value, size: int, name: str, what: str) -> np.ndarray:
+    """``value`` as a float64 array of shape (..., size), or a typed error: InputError (not
+    numbers, wrong shape), NonFiniteError (a NaN or an infinity: the first offending state
+    and its batch index). Angles beyond two turns draw a UnitWarning (degrees given?)."""
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of numbers with shape (..., {size}) ({what}), got {value!r}") from None
+        raise InputError(f"{name} must be an array of numbers with shape (..., {size}) ({what}), got {value!r}") from None
     if arr.ndim == 0 or arr.shape[-1] != size:
-        raise ValueError(f"{name} must have shape (..., {size}) ({what}), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        bad = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(f"{name} must be finite ({what}); got {arr[tuple(bad)]} at index {tuple(int(i) for i in bad)}")
+        raise InputError(f"{name} must have shape (..., {size}) ({what}), got shape {arr.shape}")
+    finite = np.isfinite(arr)
+    if not finite.all():
+        bad = tuple(int(i) for i in np.argwhere(~finite)[0])
+        raise NonFiniteError(arr[bad[:-1]], bad[:-1], int(np.count_nonzero(~finite.all(axis=-1))),
+                             f"{name} must be finite ({what}); got {arr[bad]} at index {bad}")
+    if name in _ANGLE_INPUTS and arr.size and np.abs(arr).max() > ANGLE_HINT_LIMIT:
+        _angle_hint(arr, name)
     return arr
+
+
+def _angle_hint(arr: np.ndarray, name: str) -> None:
+    first = tuple(int(i) for i in np.argwhere(np.abs(arr) > ANGLE_HINT_LIMIT)[0])
+    state = arr[first[:-1]]
+    where = f" (batch index {first[:-1]})" if first[:-1] else ""
+    warnings.warn(
+        f"{name} = {np.array2string(state, precision=4)}{where}: fivebar takes angles in radians and used these as "
+        f"radians, but |{name}| > 4 pi (two turns) looks like degrees; if you meant degrees pass np.radians({name}) = "
+        f"{np.array2string(np.radians(state), precision=4)} rad", UnitWarning, stacklevel=4)
 
 
 _isfinite = math.isfinite
 _PLAIN = (float, int, np.float64)
+_FLOAT_MAX = sys.float_info.max
 
 
-def _plain_vector(value, size: int):
-    """value as a list of ``size`` finite floats when it is a single plain state, else None."""
+def _plain_vector(value, size: int, limit: float = _FLOAT_MAX):
+    """value as a list of ``size`` floats within [-limit, limit] (finite) when it is a single
+    plain state, else None (the general path then validates, warns or raises)."""
     kind = type(value)
     if kind is np.ndarray:
         if value.shape != (size,) or value.dtype != np.float64:
@@ -65,14 +94,14 @@ def _plain_vector(value, size: int):
     else:
         return None
     for v in value:
-        if not _isfinite(v):
+        if not -limit <= v <= limit:  # also false for NaN
             return None
     return value
 
 
 def _sign(value, name: str) -> int:
     if value not in (1, -1) or isinstance(value, bool):
-        raise ValueError(f"{name} must be +1 or -1, got {value!r}")
+        raise InputError(f"{name} must be +1 or -1, got {value!r}")
     return int(value)
 
 
@@ -111,10 +140,10 @@ class Robot:
         self.assembly = _sign(parameters.assembly if assembly is None else assembly, "assembly")
         wm = parameters.working if working_mode is None else tuple(working_mode)
         if len(wm) != 2:
-            raise ValueError(f"working_mode must be a pair of signs (+1 or -1), got {working_mode!r}")
+            raise InputError(f"working_mode must be a pair of signs (+1 or -1), got {working_mode!r}")
         self.working_mode = (_sign(wm[0], "working_mode[0]"), _sign(wm[1], "working_mode[1]"))
         if not (np.isfinite(singular_tol) and 0 < singular_tol < 1):
-            raise ValueError(f"singular_tol must be in (0, 1), got {singular_tol!r}")
+            raise InputError(f"singular_tol must be in (0, 1), got {singular_tol!r}")
         self.singular_tol = float(singular_tol)
 
     # --- construction -----------------------------------------------------------------
@@ -155,8 +184,9 @@ class Robot:
         if backend.name != "c":
             return None
         plain = []
-        for v, n in zip(vectors, sizes):
-            pv = _plain_vector(v, n)
+        for k, (v, n) in enumerate(zip(vectors, sizes)):
+            # (the first vector is always the active angles q: beyond a turn, the hint path)
+            pv = _plain_vector(v, n, ANGLE_HINT_LIMIT if k == 0 else _FLOAT_MAX)
             if pv is None:
                 return None
             plain += pv
@@ -275,6 +305,10 @@ class Robot:
             detail = (f"working mode {tuple(int(w) for w in wm)}" +
                       (f": its solution is in assembly mode {int(other):+d}, the robot's is {self.assembly:+d}"
                        if other and other != self.assembly else ""))
+            point = x[first] if x.ndim > 1 else x
+            if np.abs(point).max() > 1.0:  # no five-bar on a desk reaches a metre: millimetres?
+                detail += (f"; fivebar takes metres and this point is over 1 m away -- if you meant millimetres pass "
+                           f"p / 1000 = {np.array2string(point / 1000.0, precision=6)} m")
             raise UnreachableError(x[first] if x.ndim > 1 else x, first, int(np.count_nonzero(failed)), detail)
         # A contiguous array: the next call (forward_dynamics, ...) need not copy it.
         return data if full else np.ascontiguousarray(data[..., :2])

@@ -416,3 +416,23 @@ def test_stale_derivation_is_said_once_without_a_numpy_fallback(capsys, monkeypa
         backend_mod.generated_module.cache_clear()
     assert not [w for w in caught if "using NumPy" in str(w.message)], [str(w.message) for w in caught]
     assert "a comment counts" in line and "make regenerate" in line and "FIVEBAR_SKIP_HASH_CHECK=1" in line
+
+
+# --- unit slips (issue 20): what was assumed and what was probably meant --------------------
+
+def test_ik_in_metres_suggests_millimetres(capsys):
+    line = user_error(capsys, "(0.05, 0.17) mm: tool point unreachable", "ik", "0.05", "0.17", "--backend", "numpy")
+    assert "look like metres: did you mean `fivebar ik 50 170`?" in line
+
+
+def test_ik_small_but_unhelpful_point_gets_no_metres_hint(capsys):
+    line = user_error(capsys, "(0.5, 0.5) mm: tool point unreachable", "ik", "0.5", "0.5", "--backend", "numpy")
+    assert "metres" not in line  # (500, 500) mm is unreachable too: no false suggestion
+
+
+def test_fk_in_radians_warns_and_names_the_degrees(capsys):
+    rc, out, err = run(capsys, "fk", "1.5708", "1.5708", "--backend", "numpy")
+    assert rc == 0 and out.startswith("tool x = ")
+    assert err == "fivebar: warning: fk takes degrees; if (1.5708, 1.5708) are radians, that is `fivebar fk 90.000 90.000`\n"
+    rc, out, err = run(capsys, "fk", "90", "90", "--backend", "numpy")
+    assert rc == 0 and err == ""
