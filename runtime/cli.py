@@ -1,7 +1,8 @@
 """The `fivebar` command. Degrees and millimetres here, at the edge; SI everywhere inside.
 
     fivebar demo --out DIR        the main job (see `fivebar demo --help`)
-    fivebar info [--robot FILE]   the description, with the source of every number
+    fivebar info [--robot FILE]   the description: every number with its unit and source, the models
+    fivebar --version             the installed version
     fivebar fk PSI11 PSI21        tool point (mm) of active angles (deg)
     fivebar ik X Y                active and passive angles (deg) of a tool point (mm)
     fivebar fit-friction          fit the rig's friction to Table 15 (or --measurements), hold out Table 16
@@ -171,18 +172,62 @@ def _robot(args):
 
 # --- commands -----------------------------------------------------------------------------
 
+#: Parameters attribute of each description field other than ``section.key`` -> ``key``.
+_FIELD_ATTRIBUTES = {"geometry.tool_offset": "b", "gravity.vector": ("gx", "gy"), "modes.working": "working"}
+_LINK_ATTRIBUTES = {"mass": "m{}", "com": "a{}g", "inertia": "I{}"}
+
+
+def field_value(p, key: str):
+    """The validated value (SI) of description field ``key`` ("links.12.mass", ...)."""
+    section, _, name = key.rpartition(".")
+    if section.startswith("links."):
+        return getattr(p, _LINK_ATTRIBUTES[name].format(section.split(".")[1]))
+    if section == "limits":
+        return p.joint_limits[("psi11", "psi21").index(name)]
+    attr = _FIELD_ATTRIBUTES.get(key, name)
+    return tuple(getattr(p, a) for a in attr) if isinstance(attr, tuple) else getattr(p, attr)
+
+
+def _field_unit(key: str) -> str:
+    from .description import _unit
+    section, _, name = key.rpartition(".")
+    try:
+        unit = _unit(section, name)
+        return "" if unit == "1" else unit  # dimensionless
+    except (KeyError, TypeError):
+        return ""
+
+
+def _format_value(value) -> str:
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_format_value(v) for v in value) + "]"
+    if isinstance(value, bool) or isinstance(value, int):
+        return f"{value:+d}" if isinstance(value, int) and value in (-1, 1) else str(value)
+    return f"{value:.6g}"
+
+
 def cmd_info(args) -> int:
     robot = _robot(args)
     p = robot.parameters
     print(repr(robot))
     print(f"description: {p.source_path}")
+    models = available_models()
+    print(f"models: {', '.join(m + (' (in use)' if m == robot.model else '') for m in models)} "
+          f"(--model; see README, Model variants)")
+    print(f"backend: {robot.backend}" + (f" (compiled library {robot._backend.library_path})"
+                                           if robot.backend == "c" else ""))
     limits = getattr(p, "joint_limits", None)
     if limits:
         from .units import rad_to_deg
         print("joint limits: " + ", ".join(f"{j} [{rad_to_deg(lo):.2f}, {rad_to_deg(hi):.2f}] deg"
                                            for j, (lo, hi) in zip(("psi11", "psi21"), limits)))
+    print("every number (SI), its unit and its source:")
     for key, source in sorted(p.sources.items()):
-        print(f"  {key:28s} {source}")
+        try:
+            value = f"{_format_value(field_value(p, key))} {_field_unit(key)}".strip()
+        except (AttributeError, KeyError, ValueError, TypeError, IndexError):
+            value = "?"
+        print(f"  {key:28s} {value:34s} {source}")
     return 0
 
 
@@ -342,6 +387,16 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
 
 
+def version_text() -> str:
+    """`fivebar --version`: the installed distribution's version, and Python's."""
+    from importlib import metadata
+    try:
+        version = metadata.version("fivebar-codegen")
+    except metadata.PackageNotFoundError:
+        version = "(not installed: run from a source tree)"
+    return f"fivebar {version} (fivebar-codegen, Python {sys.version.split()[0]})"
+
+
 def _register_optional(sub, common) -> list[str]:
     """Import each optional subcommand module that is installed and let it register; notes on the missing."""
     notes = []
@@ -363,6 +418,7 @@ def _register_optional(sub, common) -> list[str]:
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="fivebar", description="Five-bar parallel robot models, simulation and control.",
                      epilog="Errors: one line on stderr and exit status 2.")
+    parser.add_argument("--version", action="version", version=version_text())
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--robot", type=Path, default=None, help="robot description TOML (default: the embedded Quanser 2-DOF)")
     common.add_argument("--backend", choices=("auto", "c", "numpy"), default="auto",

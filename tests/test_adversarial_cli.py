@@ -147,7 +147,19 @@ def test_info_shows_limits_and_sources(capsys, tmp_path):
     rc, out, err = run(capsys, "info", "--robot", path, "--backend", "numpy")
     assert rc == 0 and err == ""
     assert "joint limits: psi11 [0.00, 180.00] deg, psi21 [-90.00, 90.00] deg" in out
-    assert "limits.psi21                 assumed" in out and "geometry.a13                 Table 5 (a13 = 125 mm)" in out
+    # each number with its value, unit and source (issue 20)
+    assert re.search(r"^  limits\.psi21 +\[-1\.5708, 1\.5708\] rad +assumed$", out, flags=re.M), out
+    assert re.search(r"^  geometry\.a13 +0\.125 m +Table 5 \(a13 = 125 mm\)$", out, flags=re.M), out
+    assert re.search(r"^  links\.23\.mass +0\.41373 kg +Table 8 \(m23 = 413\.73 g\)$", out, flags=re.M), out
+    assert re.search(r"^  rig\.viscous +\[[0-9.e-]+, [0-9.e-]+\] N\*m\*s/rad +fit to Table 15", out, flags=re.M), out
+    assert "models: physical (in use), thesis" in out
+
+
+def test_version(capsys):
+    from importlib import metadata
+    rc, out, err = run(capsys, "--version")
+    assert rc == 0 and err == ""
+    assert out == f"fivebar {metadata.version('fivebar-codegen')} (fivebar-codegen, Python {sys.version.split()[0]})\n"
 
 
 def test_robot_is_a_directory(capsys, tmp_path):
