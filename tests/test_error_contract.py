@@ -27,6 +27,7 @@ def test_every_error_the_readme_names_is_importable_from_fivebar_runtime():
         assert cls is not None, f"README names {name}, which fivebar.runtime does not export"
         assert issubclass(cls, FivebarError), name
         assert name in runtime.__all__, name
+        assert cls is FivebarError or issubclass(cls, (ValueError, RuntimeError)), name  # as the README says
 
 
 def test_hil_error_is_importable_where_the_readme_says():
