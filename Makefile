@@ -7,17 +7,26 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 INSTALL_MINUTES := 1-3
 
-.PHONY: help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench demo clean
+.PHONY: help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench bench-check docs check-docs first-run demo clean
 
 help:
-	@echo "make demo             the main job: the thesis experiment on the emulated rig (writes $(OUT))"
+	@echo "make demo             the main job: the thesis experiment on the emulated rig and a drawing (writes $(OUT))"
 	@echo "make test             the test suite"
+	@echo "make venv             create .venv and install the project into it (every target does this first)"
 	@echo "make regenerate       derive the models and rewrite generated/"
 	@echo "make check-generated  fail when generated/ differs from a fresh regeneration"
 	@echo "make diff-appendix    diff the thesis's printed equations against the derivation (docs/errata.md)"
 	@echo "make check-appendix   fail when generated/appendix_diff.json or docs/errata.md is stale"
+	@echo "make rig-doc          rewrite docs/rig.md (and its record docs/rig_summary.json) from $(OUT)/summary.json"
+	@echo "make check-rig-doc    fail when docs/rig.md is not what its committed record renders"
 	@echo "make wheel-check      build the wheel, install it (not editable) in a fresh venv, run the CLI and README from it"
-	@echo "make bench            benchmarks; figures written to out/bench/results.json (bench/results.json is the committed record)"
+	@echo "make docs             re-render the measured numbers of docs/ and README from their records (after make demo: the house too)"
+	@echo "make check-docs       fail when docs/rig.md, docs/python-control.md or README's measured numbers differ from their records"
+	@echo "make first-run        time a fresh clone's make demo (twice) and make test into bench/first_run.json (tens of minutes)"
+	@echo "make bench            benchmarks; figures written to out/bench/results.json (bench/results.json is the committed record); reports missed targets, exits 0"
+	@echo "make bench-check      the benchmarks, failing when a target is missed"
+	@echo "make clean            remove .venv and out/"
+	@echo "the command line: $(VENV)/bin/fivebar --help (or '. $(VENV)/bin/activate', then fivebar)"
 
 # Once per clone: pip's own lines show each package as it is collected and installed.
 $(STAMP): pyproject.toml setup.py
@@ -58,6 +67,23 @@ wheel-check: $(STAMP)
 bench: $(STAMP)
 	@mkdir -p out/bench
 	$(VPY) bench/run.py --out out/bench/results.json
+
+# The measured numbers of docs/ and the README from their committed records (runtime/docrecords.py):
+# python-control's, and -- after `make demo` -- the house of $(OUT)/drawing.
+docs: $(STAMP)
+	$(VPY) -m fivebar.runtime.docrecords --write $(if $(wildcard $(OUT)/drawing/summary.json),--house $(OUT)/drawing)
+
+check-docs: $(STAMP)
+	$(VPY) -m fivebar.runtime.rigdoc --check
+	$(VPY) -m fivebar.runtime.docrecords --check
+
+# A fresh clone's make demo (twice) and make test, timed (bench/first_run.json; tens of minutes).
+first-run:
+	$(PYTHON) bench/first_run.py --out bench/first_run.json
+
+bench-check: $(STAMP)
+	@mkdir -p out/bench
+	$(VPY) bench/run.py --check --out out/bench/results.json
 
 demo: $(STAMP)
 	$(VENV)/bin/fivebar demo --out $(OUT)

@@ -269,6 +269,9 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("out/bench/results.json"))
     parser.add_argument("--only", nargs="*", help="run only these benchmarks")
+    parser.add_argument("--check", action="store_true",
+                        help="exit 1 when a benchmark misses its target (make bench-check); without it the run "
+                             "reports the misses and exits 0 (a busy machine is not an error)")
     args = parser.parse_args(argv)
     names = args.only or list(BENCHMARKS)
     unknown = [n for n in names if n not in BENCHMARKS]
@@ -289,7 +292,28 @@ def main(argv=None) -> int:
                            "numpy": np.__version__, "platform": platform.platform()}
     args.out.write_text(json.dumps(previous, indent=2, sort_keys=True) + "\n")
     print(f"wrote {args.out}", file=sys.stderr)
-    return 0 if all(r.get("ok", True) for r in results.values()) else 1
+    return report_targets(results, args.check)
+
+
+def missed_targets(results: dict) -> list[str]:
+    """The benchmarks whose result says ``ok: false`` (or ``meets_target: false``)."""
+    return [name for name, r in results.items() if r.get("ok", r.get("meets_target", True)) is False]
+
+
+def report_targets(results: dict, check: bool) -> int:
+    """Say which targets were missed and at what load; the exit status: 1 only with ``check``."""
+    missed = missed_targets(results)
+    if not missed:
+        print(f"bench: every target met ({len(results)} benchmarks)", file=sys.stderr)
+        return 0
+    loads = ", ".join(f"{n} at load {results[n].get('load_average_at_start')}" for n in missed)
+    cores = os.cpu_count()
+    if check:
+        print(f"bench: target missed: {loads} ({cores} cores)", file=sys.stderr)
+        return 1
+    print(f"bench: target missed: {loads} ({cores} cores) -- wall-clock figures move with the machine's load; "
+          "`make bench-check` fails on a miss", file=sys.stderr)
+    return 0
 
 
 if __name__ == "__main__":

@@ -321,7 +321,7 @@ def _stability(robot, progress, tuned):
     for e in entries:
         flag = "" if e["stable_without_friction"] else (
             "   <- stable only through friction" if e["settles_with_friction"] else "   <- unstable, with friction too")
-        print(f"  {e['mounting']:10s} ({e['pose_deg'][0]:5.1f}, {e['pose_deg'][1]:5.1f}) {e['gains']:8s}: |z| {e['spectral_radius']:.4f}, "
+        print(f"  {e['mounting']:10s} ({e['pose_deg'][0]:5.1f}, {e['pose_deg'][1]:5.1f}) {e['gains']:8s}: |z| {e['spectral_radius']:.6g}, "
               f"frictionless rig p-p {e['frictionless_rig_tail_peak_to_peak_deg']} deg, max {e['frictionless_rig_max_volts']:.2f} V; "
               f"with friction p-p {e['rig_with_friction_tail_peak_to_peak_deg']} deg{flag}")
     return entries

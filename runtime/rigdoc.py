@@ -6,13 +6,15 @@ Every number in docs/rig.md comes from a ``summary.json`` written by ``fivebar d
     python -m fivebar.runtime.rigdoc --from out/demo/summary.json   # adopt a demo run
     python -m fivebar.runtime.rigdoc --check                        # CI: docs/rig.md is what the summary gives
 
+Adopting a run leaves out its wall-clock fields (:data:`WALL_CLOCK_FIELDS`): a rerun of the
+same demo leaves the tree clean.
+
 Jinja2 renders it (a derive/test dependency; the runtime does not need it otherwise).
 """
 from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import sys
 from importlib import resources
 from pathlib import Path
@@ -76,6 +78,25 @@ def _context(s: dict) -> dict:
             "reflected": N**2 * d["rig.rotor_inertia"]["value"], "deg": lambda r: float(np.degrees(r))}
 
 
+#: Fields of a demo's summary that measure the machine, not the model (wall-clock times):
+#: left out of the committed record, so that adopting an identical run leaves the tree clean.
+WALL_CLOCK_FIELDS = frozenset({"seconds", "wall_time_s"})
+
+
+def without_wall_clock(value):
+    """``value`` (a parsed summary) without the :data:`WALL_CLOCK_FIELDS`, at any depth."""
+    if isinstance(value, dict):
+        return {k: without_wall_clock(v) for k, v in value.items() if k not in WALL_CLOCK_FIELDS}
+    if isinstance(value, list):
+        return [without_wall_clock(v) for v in value]
+    return value
+
+
+def record_text(summary: dict) -> str:
+    """The committed record's text for a demo ``summary``: deterministic for a deterministic run."""
+    return json.dumps(without_wall_clock(summary), indent=1) + "\n"
+
+
 def render_rig_doc(summary: dict) -> str:
     """docs/rig.md's text for a demo ``summary`` (the dict written to summary.json)."""
     import jinja2
@@ -97,9 +118,14 @@ def main(argv=None) -> int:
     if args.source is not None:
         if args.check:
             parser.error("--from and --check exclude each other")
-        shutil.copyfile(args.source, SUMMARY)
-    text = render_rig_doc(json.loads(SUMMARY.read_text(encoding="utf-8")))
+        SUMMARY.write_text(record_text(json.loads(args.source.read_text(encoding="utf-8"))), encoding="utf-8")
+    record = SUMMARY.read_text(encoding="utf-8")
+    text = render_rig_doc(json.loads(record))
     if args.check:
+        if record != record_text(json.loads(record)):
+            print(f"stale: {SUMMARY.name} holds wall-clock fields ({', '.join(sorted(WALL_CLOCK_FIELDS))}) or is not in "
+                  "its canonical form; adopt the run with `python -m fivebar.runtime.rigdoc --from SUMMARY`", file=sys.stderr)
+            return 1
         if not DOC.exists() or DOC.read_text(encoding="utf-8") != text:
             print("stale: docs/rig.md differs from what docs/rig_summary.json gives; run "
                   "`python -m fivebar.runtime.rigdoc` (after `make demo`: --from out/demo/summary.json) and commit both",

@@ -98,5 +98,6 @@ def loop_stability(robot: Robot, poses, gain_sets: dict, **kwargs) -> list[dict]
         for name, gains in gain_sets.items():
             rho = spectral_radius(robot, pose, gains, **kwargs)
             out.append({"pose_deg": [round(float(v), 3) for v in rad_to_deg(pose)], "gains": name,
-                        "spectral_radius": round(rho, 4), "stable_without_friction": bool(rho < 1.0)})
+                        # 6 significant digits: 0.99996 (stable) must not print as 1.0
+                        "spectral_radius": float(f"{rho:.6g}"), "stable_without_friction": bool(rho < 1.0)})
     return out
