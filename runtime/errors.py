@@ -13,6 +13,8 @@ from fivebar.errors import DescriptionError, FivebarError  # the light root, sha
 
 __all__ = [
     "FivebarError",
+    "InputError",
+    "UnitWarning",
     "DescriptionError",
     "ConfigurationError",
     "ClosureError",
@@ -24,6 +26,17 @@ __all__ = [
     "CompilerNotFoundError",
     "ModelNotAvailableError",
 ]
+
+
+class InputError(FivebarError, ValueError):
+    """An argument of the wrong shape, type or value (not a configuration the model refuses:
+    those are :class:`ConfigurationError`). Still a ``ValueError``."""
+
+
+class UnitWarning(UserWarning):
+    """An input that is valid but implausible in the unit fivebar assumes (degrees given to
+    a radian API, metres to a millimetre command): the warning names what was assumed and
+    what was probably meant. The input is used as given."""
 
 
 class ConfigurationError(FivebarError, ValueError):

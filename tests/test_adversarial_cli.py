@@ -147,7 +147,19 @@ def test_info_shows_limits_and_sources(capsys, tmp_path):
     rc, out, err = run(capsys, "info", "--robot", path, "--backend", "numpy")
     assert rc == 0 and err == ""
     assert "joint limits: psi11 [0.00, 180.00] deg, psi21 [-90.00, 90.00] deg" in out
-    assert "limits.psi21                 assumed" in out and "geometry.a13                 Table 5 (a13 = 125 mm)" in out
+    # each number with its value, unit and source (issue 20)
+    assert re.search(r"^  limits\.psi21 +\[-1\.5708, 1\.5708\] rad +assumed$", out, flags=re.M), out
+    assert re.search(r"^  geometry\.a13 +0\.125 m +Table 5 \(a13 = 125 mm\)$", out, flags=re.M), out
+    assert re.search(r"^  links\.23\.mass +0\.41373 kg +Table 8 \(m23 = 413\.73 g\)$", out, flags=re.M), out
+    assert re.search(r"^  rig\.viscous +\[[0-9.e-]+, [0-9.e-]+\] N\*m\*s/rad +fit to Table 15", out, flags=re.M), out
+    assert "models: physical (in use), thesis" in out
+
+
+def test_version(capsys):
+    from importlib import metadata
+    rc, out, err = run(capsys, "--version")
+    assert rc == 0 and err == ""
+    assert out == f"fivebar {metadata.version('fivebar-codegen')} (fivebar-codegen, Python {sys.version.split()[0]})\n"
 
 
 def test_robot_is_a_directory(capsys, tmp_path):
@@ -395,3 +407,44 @@ def test_subprocess_exit_status(tmp_path, argv, fragment):
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and proc.stdout == ""
     assert len(proc.stderr.splitlines()) == 1 and fragment in proc.stderr
+
+
+def test_stale_derivation_is_said_once_without_a_numpy_fallback(capsys, monkeypatch):
+    """Issue 20: a comment edited in derive/ changes the inputs hash; `auto` used to warn "C
+    backend unavailable, using NumPy" and then fail on the NumPy module, stale for the same
+    reason. Now: one error saying what changed and what to do, no fallback warning."""
+    import warnings
+
+    from fivebar.runtime import backend as backend_mod
+    backend_mod.generated_module.cache_clear()
+    monkeypatch.setattr(backend_mod, "_current_hash", lambda: "0" * 64)
+    monkeypatch.setattr(backend_mod, "_C_BACKENDS", {})
+    monkeypatch.setattr(backend_mod, "_warned_fallback", False)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            line = user_error(capsys, "generated/physical_model.py was made from other sources", "fk", "90", "90")
+    finally:
+        backend_mod.generated_module.cache_clear()
+    assert not [w for w in caught if "using NumPy" in str(w.message)], [str(w.message) for w in caught]
+    assert "a comment counts" in line and "make regenerate" in line and "FIVEBAR_SKIP_HASH_CHECK=1" in line
+
+
+# --- unit slips (issue 20): what was assumed and what was probably meant --------------------
+
+def test_ik_in_metres_suggests_millimetres(capsys):
+    line = user_error(capsys, "(0.05, 0.17) mm: tool point unreachable", "ik", "0.05", "0.17", "--backend", "numpy")
+    assert "look like metres: did you mean `fivebar ik 50 170`?" in line
+
+
+def test_ik_small_but_unhelpful_point_gets_no_metres_hint(capsys):
+    line = user_error(capsys, "(0.5, 0.5) mm: tool point unreachable", "ik", "0.5", "0.5", "--backend", "numpy")
+    assert "metres" not in line  # (500, 500) mm is unreachable too: no false suggestion
+
+
+def test_fk_in_radians_warns_and_names_the_degrees(capsys):
+    rc, out, err = run(capsys, "fk", "1.5708", "1.5708", "--backend", "numpy")
+    assert rc == 0 and out.startswith("tool x = ")
+    assert err == "fivebar: warning: fk takes degrees; if (1.5708, 1.5708) are radians, that is `fivebar fk 90.000 90.000`\n"
+    rc, out, err = run(capsys, "fk", "90", "90", "--backend", "numpy")
+    assert rc == 0 and err == ""
