@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import validation
 from .robot import Robot
 
 __all__ = ["PID", "ModelBased", "joint_setpoint"]
@@ -59,6 +60,9 @@ class PID:
 
     def __init__(self, kp, ki, kd, dt: float, torque_to_voltage: float | None = None, v_limit: float | None = None,
                  derivative_cutoff: float | None = 200.0):
+        validation.controller_arguments("PID gains, motor side", dt=dt, kp=kp, ki=ki, kd=kd,
+                                        torque_to_voltage=torque_to_voltage, v_limit=v_limit,
+                                        derivative_cutoff=derivative_cutoff)
         self.kp, self.ki, self.kd = (np.asarray(g, float) for g in (kp, ki, kd))
         for name, g in (("kp", self.kp), ("ki", self.ki), ("kd", self.kd)):
             if np.any(~np.isfinite(g)) or np.any(g < 0):
@@ -124,6 +128,9 @@ class ModelBased:
                  torque_to_voltage: float | None = None, v_limit: float | None = None, rotor_inertia_reflected=0.0):
         if mode not in ("pd+g", "computed-torque"):
             raise ValueError(f"mode must be 'pd+g' or 'computed-torque', got {mode!r}")
+        validation.controller_arguments("model-based gains", robot=robot, kp=kp, kd=kd, gear_ratio=gear_ratio,
+                                        torque_to_voltage=torque_to_voltage, v_limit=v_limit,
+                                        rotor_inertia_reflected=rotor_inertia_reflected)
         self.robot, self.mode = robot, mode
         self.kp, self.kd = np.asarray(kp, float), np.asarray(kd, float)
         P = robot.parameters  # drive constants default to the robot's own description

@@ -110,3 +110,30 @@ class CompilerNotFoundError(BackendError):
 
 class ModelNotAvailableError(FivebarError, ValueError):
     """The requested model variant has not been generated."""
+
+
+# --- Bad arguments (issue #22): a shape, a size or a value refused by name -------------------
+# Subclasses of ValueError, like the checks that raised ValueError before them.
+
+class ArgumentError(FivebarError, ValueError):
+    """An argument has a wrong type, shape or value; ``argument`` names it."""
+
+    def __init__(self, argument: str, message: str):
+        self.argument = argument
+        super().__init__(message)
+
+
+class ShapeError(ArgumentError):
+    """Arguments whose batch shapes do not agree; ``shapes`` maps each name to its shape."""
+
+    def __init__(self, shapes: dict, message: str):
+        self.shapes = {k: tuple(v) for k, v in shapes.items()}
+        super().__init__(", ".join(self.shapes), message)
+
+
+class RunTooLargeError(ArgumentError):
+    """A run whose log (or state) cannot fit in memory; ``needed`` and ``available`` in bytes."""
+
+    def __init__(self, argument: str, needed: float, available: float, message: str):
+        self.needed, self.available = float(needed), float(available)
+        super().__init__(argument, message)

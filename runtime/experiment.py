@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import validation
 from .control import PID
 from .errors import FivebarError, NonFiniteError
 from .rig import Rig
@@ -50,6 +51,8 @@ def ideal_pid(robot: Robot, q0, setpoint, gains, duration: float, dt: float = DE
     """
     if method not in ("rk4", "solve_ivp"):
         raise ValueError(f"method must be 'rk4' or 'solve_ivp', got {method!r}")
+    validation.simulation_arguments("ideal_pid", q0, setpoint=setpoint, gains=gains, dt=dt, duration=duration,
+                                    log_every=log_every)
     kp, ki, kd = _gains(gains)
     N = robot.parameters.gear_ratio
     sp = _state(setpoint, "setpoint", "joint set-point in rad")
@@ -143,7 +146,9 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
     :class:`PID` or :class:`ModelBased` controller and the C backend the whole run is one
     call of the generated loop. Anything that goes wrong (a controller that raises or
     returns NaN volts, ...) raises SimulationError with the log up to the last sample.
+    A :class:`PID`'s period ``dt`` must be the board's (ArgumentError otherwise).
     """
+    validation.rig_run_arguments(rig, controller, setpoint, duration)
     if not (isinstance(duration, (int, float, np.floating, np.integer)) and np.isfinite(duration) and duration >= 0):
         raise ValueError(f"duration must be a non-negative number of seconds, got {duration!r}")
     if not (np.isfinite(velocity_cutoff) and velocity_cutoff > 0):

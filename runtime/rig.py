@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import validation
 from .errors import STATUS_ERRORS, NonFiniteError, SingularityError
 from .robot import Robot
 
@@ -106,6 +107,8 @@ class Rig:
                  encoder_side: str = "joint", stop_margin: float = STOP_MARGIN, engine: str = "auto"):
         if not isinstance(robot, Robot):
             raise TypeError(f"robot must be a fivebar Robot, got {type(robot).__name__}")
+        batch = validation.rig_arguments(batch, q0=q0, viscous=viscous, coulomb=coulomb, stiction=stiction,
+                                         rotor_inertia=rotor_inertia)
         if drive not in ("thesis", "voltpaq"):
             raise ValueError(f"drive must be 'thesis' or 'voltpaq', got {drive!r}")
         if engine not in ("auto", "c", "numpy"):
@@ -228,7 +231,8 @@ class Rig:
                 out[1] = min(max(round(b / lsb), lo), hi) * lsb
                 self.volts = out
                 return out
-        v = np.broadcast_to(np.asarray(volts, float), self.q.shape)
+        v = np.broadcast_to(validation.fit(volts, self.q.shape, "volts", "DAC voltages in V",
+                                           f"the rig's batch {self.batch}", finite=False), self.q.shape)
         if not np.all(np.isfinite(v)):
             bad = np.argwhere(~np.isfinite(v))[0]
             raise NonFiniteError(v[tuple(bad[:-1])], tuple(int(i) for i in bad[:-1]),

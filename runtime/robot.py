@@ -19,6 +19,7 @@ import numpy as np
 
 from .backend import load_backend
 from .description import PARAMETER_ORDER, Parameters, load_description
+from . import validation
 from .errors import STATUS_ERRORS, ClosureError, NonFiniteError, UnreachableError
 
 __all__ = ["Robot", "DEFAULT_SINGULAR_TOL"]
@@ -32,16 +33,7 @@ IK_ROUND_TRIP_TOL = 1e-9
 
 
 def _states(value, size: int, name: str, what: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of numbers with shape (..., {size}) ({what}), got {value!r}") from None
-    if arr.ndim == 0 or arr.shape[-1] != size:
-        raise ValueError(f"{name} must have shape (..., {size}) ({what}), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        bad = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(f"{name} must be finite ({what}); got {arr[tuple(bad)]} at index {tuple(int(i) for i in bad)}")
-    return arr
+    return validation.real_array(value, name, what, size)
 
 
 _isfinite = math.isfinite
@@ -113,8 +105,7 @@ class Robot:
         if len(wm) != 2:
             raise ValueError(f"working_mode must be a pair of signs (+1 or -1), got {working_mode!r}")
         self.working_mode = (_sign(wm[0], "working_mode[0]"), _sign(wm[1], "working_mode[1]"))
-        if not (np.isfinite(singular_tol) and 0 < singular_tol < 1):
-            raise ValueError(f"singular_tol must be in (0, 1), got {singular_tol!r}")
+        validation.check_singular_tol(singular_tol)
         self.singular_tol = float(singular_tol)
 
     # --- construction -----------------------------------------------------------------
@@ -170,6 +161,8 @@ class Robot:
         return None if status else out
 
     def _call(self, name: str, arrays, scalars, primary: np.ndarray, masked: bool = False):
+        if len(arrays) > 1 and any(a.shape[:-1] != arrays[0].shape[:-1] for a in arrays):
+            validation.agree_states(self._backend.module.ARRAY_INPUTS[name], arrays)
         out, status = self._backend.function(name)(*arrays, self._p, *scalars)
         return self._checked(out, status, primary, masked)
 
@@ -242,8 +235,11 @@ class Robot:
             out = self._single("tool_position", (q,), (2,), (float(self.assembly),))
             if out is not None:
                 return np.array(out)
+        if masked:
+            q, held = validation.split_mask(q, "q", "active angles [psi11, psi21] in rad", 2)
+            return validation.remask(self._call("tool_position", (q,), (float(self.assembly),), q, masked=True), held)
         q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
-        return self._call("tool_position", (q,), (float(self.assembly),), q, masked=masked)
+        return self._call("tool_position", (q,), (float(self.assembly),), q)
 
     def inverse_kinematics(self, p, working_mode=None, full: bool = False, masked: bool = False) -> np.ndarray:
         """(..., 2) tool point [x, y] (m) -> (..., 2) active angles (rad), or (..., 4) with ``full``.
@@ -254,7 +250,8 @@ class Robot:
         other assembly mode, or that no configuration reaches, raises UnreachableError;
         with ``masked`` such points are masked instead (for workspace maps).
         """
-        x = _states(p, 2, "p", "tool point [x, y] in m")
+        x, held = validation.split_mask(p, "p", "tool point [x, y] in m", 2) if masked else (
+            _states(p, 2, "p", "tool point [x, y] in m"), None)
         out, assembly = self.inverse_kinematics_with_assembly(x, working_mode, masked=True)
         failed = np.ma.getmaskarray(out)[..., 0] | (np.ma.getdata(assembly) != self.assembly)
         data = np.ma.getdata(out)
@@ -265,6 +262,7 @@ class Robot:
             off = np.abs(back - x).max(axis=-1) > IK_ROUND_TRIP_TOL * (1.0 + np.abs(x).max(axis=-1))
             failed |= ok & off
         if masked:
+            failed = failed if held is None else failed | held
             mask = np.broadcast_to(failed[..., None], data.shape)
             res = np.ma.masked_array(np.where(mask, 0.0, data), mask=mask)
             return res if full else res[..., :2]
@@ -368,4 +366,8 @@ class Robot:
         """(..., 2), (..., 2) -> (...,) kinetic energy 1/2 q'^T M q' (J)."""
         qd = _states(qd, 2, "qd", "active rates in rad/s")
         M = self.reduced_inertia(q)
-        return 0.5 * np.einsum("...i,...ij,...j->...", qd, M, qd)
+        validation.agree(q=np.shape(q), qd=qd.shape)
+        with np.errstate(over="ignore", invalid="ignore"):
+            energy = 0.5 * np.einsum("...i,...ij,...j->...", qd, M, qd)
+        validation.finite_result(energy, qd, "the kinetic energy 1/2 q'^T M q' overflows: the rates are too large")
+        return energy

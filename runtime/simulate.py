@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import validation
 from .errors import STATUS_ERRORS, FivebarError, NonFiniteError
 
 __all__ = ["Trajectory", "SimulationError", "StepRejectedError", "rk4", "integrate", "ENERGY_ATOL", "ENERGY_RTOL",
@@ -284,7 +285,7 @@ def integrate(robot, q0, qd0, dt: float, steps: int, torque, log_every: int = 1,
                 q_log[li], qd_log[li], z_log[li], tau_log[li] = q, qd, z, tau1
                 last_logged = li
                 li += 1
-            if k == steps or not np.any(alive):
+            if k == steps or (alive.size and not np.any(alive)):  # (an empty batch runs its time grid)
                 break
             a2, zd2, _, st2, _, P2 = deriv(t + dt / 2, q + dt / 2 * qd, qd + dt / 2 * a1, z + dt / 2 * zd1)
             v2 = qd + dt / 2 * a1
@@ -345,6 +346,7 @@ def rk4(robot, q0, qd0, dt: float, steps: int, torque=None, log_every: int = 1) 
     Returns the trajectory with ``u`` = the torque at each logged sample. Raises
     SimulationError (with the log) per the module's failure rules.
     """
+    validation.simulation_arguments("rk4", q0, qd0, torque=torque, dt=dt, steps=steps, log_every=log_every)
     q0 = _check_state(q0, "q0", "initial active angles in rad")
     qd0 = _check_state(qd0, "qd0", "initial active rates in rad/s")
     shape = np.broadcast_shapes(q0.shape, qd0.shape)
