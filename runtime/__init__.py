@@ -13,9 +13,9 @@ from fivebar import description
 sys.modules[__name__ + ".description"] = description
 
 from .description import Parameters, load_description  # noqa: E402
-from .errors import (BackendError, ClosureError, CompilerNotFoundError, ConfigurationError, DescriptionError,  # noqa: E402
+from .errors import (ArgumentError, BackendError, ClosureError, CompilerNotFoundError, ConfigurationError, DescriptionError,  # noqa: E402
                      FivebarError, InputError, ModelNotAvailableError, NonFiniteError, SingularityError,
-                     StaleGeneratedCodeError, UnitWarning, UnreachableError)
+                     RunTooLargeError, ShapeError, StaleGeneratedCodeError, UnitWarning, UnreachableError)
 from .robot import Robot
 from .simulate import SimulationError, StepRejectedError
 
@@ -23,5 +23,5 @@ __all__ = [
     "Robot", "Parameters", "load_description", "FivebarError", "InputError", "DescriptionError",
     "ConfigurationError", "ClosureError", "SingularityError", "UnreachableError", "NonFiniteError",
     "StaleGeneratedCodeError", "BackendError", "CompilerNotFoundError", "ModelNotAvailableError",
-    "SimulationError", "StepRejectedError", "UnitWarning",
+    "SimulationError", "StepRejectedError", "UnitWarning", "ArgumentError", "ShapeError", "RunTooLargeError",
 ]

@@ -23,6 +23,7 @@ from fivebar.contract import DEFAULT_SINGULAR_TOL  # |sin(angle 13-23)| below it
 
 from .backend import load_backend
 from .description import PARAMETER_ORDER, Parameters, load_description
+from . import validation
 from .errors import STATUS_ERRORS, ClosureError, InputError, NonFiniteError, UnitWarning, UnreachableError
 
 __all__ = ["Robot", "DEFAULT_SINGULAR_TOL"]
@@ -42,15 +43,11 @@ ANGLE_HINT_LIMIT = 4.0 * math.pi
 
 
 def _states(value, size: int, name: str, what: str) -> np.ndarray:
-    """``value`` as a float64 array of shape (..., size), or a typed error: InputError (not
-    numbers, wrong shape), NonFiniteError (a NaN or an infinity: the first offending state
-    and its batch index). Angles beyond two turns draw a UnitWarning (degrees given?)."""
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be an array of numbers with shape (..., {size}) ({what}), got {value!r}") from None
-    if arr.ndim == 0 or arr.shape[-1] != size:
-        raise InputError(f"{name} must have shape (..., {size}) ({what}), got shape {arr.shape}")
+    """``value`` as a float64 array of shape (..., size), or a typed error: ArgumentError (an
+    InputError: not real numbers, masked, wrong shape), NonFiniteError (a NaN or an infinity:
+    the first offending state and its batch index). Angles beyond two turns draw a UnitWarning
+    (degrees given?)."""
+    arr = validation.real_array(value, name, what, size, finite=False)
     finite = np.isfinite(arr)
     if not finite.all():
         bad = tuple(int(i) for i in np.argwhere(~finite)[0])
@@ -142,8 +139,7 @@ class Robot:
         if len(wm) != 2:
             raise InputError(f"working_mode must be a pair of signs (+1 or -1), got {working_mode!r}")
         self.working_mode = (_sign(wm[0], "working_mode[0]"), _sign(wm[1], "working_mode[1]"))
-        if not (np.isfinite(singular_tol) and 0 < singular_tol < 1):
-            raise InputError(f"singular_tol must be in (0, 1), got {singular_tol!r}")
+        validation.check_singular_tol(singular_tol)
         self.singular_tol = float(singular_tol)
 
     # --- construction -----------------------------------------------------------------
@@ -200,6 +196,8 @@ class Robot:
         return None if status else out
 
     def _call(self, name: str, arrays, scalars, primary: np.ndarray, masked: bool = False):
+        if len(arrays) > 1 and any(a.shape[:-1] != arrays[0].shape[:-1] for a in arrays):
+            validation.agree_states(self._backend.module.ARRAY_INPUTS[name], arrays)
         out, status = self._backend.function(name)(*arrays, self._p, *scalars)
         return self._checked(out, status, primary, masked)
 
@@ -272,8 +270,11 @@ class Robot:
             out = self._single("tool_position", (q,), (2,), (float(self.assembly),))
             if out is not None:
                 return np.array(out)
+        if masked:
+            q, held = validation.split_mask(q, "q", "active angles [psi11, psi21] in rad", 2)
+            return validation.remask(self._call("tool_position", (q,), (float(self.assembly),), q, masked=True), held)
         q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
-        return self._call("tool_position", (q,), (float(self.assembly),), q, masked=masked)
+        return self._call("tool_position", (q,), (float(self.assembly),), q)
 
     def inverse_kinematics(self, p, working_mode=None, full: bool = False, masked: bool = False) -> np.ndarray:
         """(..., 2) tool point [x, y] (m) -> (..., 2) active angles (rad), or (..., 4) with ``full``.
@@ -284,7 +285,8 @@ class Robot:
         other assembly mode, or that no configuration reaches, raises UnreachableError;
         with ``masked`` such points are masked instead (for workspace maps).
         """
-        x = _states(p, 2, "p", "tool point [x, y] in m")
+        x, held = validation.split_mask(p, "p", "tool point [x, y] in m", 2) if masked else (
+            _states(p, 2, "p", "tool point [x, y] in m"), None)
         out, assembly = self.inverse_kinematics_with_assembly(x, working_mode, masked=True)
         failed = np.ma.getmaskarray(out)[..., 0] | (np.ma.getdata(assembly) != self.assembly)
         data = np.ma.getdata(out)
@@ -295,6 +297,7 @@ class Robot:
             off = np.abs(back - x).max(axis=-1) > IK_ROUND_TRIP_TOL * (1.0 + np.abs(x).max(axis=-1))
             failed |= ok & off
         if masked:
+            failed = failed if held is None else failed | held
             mask = np.broadcast_to(failed[..., None], data.shape)
             res = np.ma.masked_array(np.where(mask, 0.0, data), mask=mask)
             return res if full else res[..., :2]
@@ -402,4 +405,8 @@ class Robot:
         """(..., 2), (..., 2) -> (...,) kinetic energy 1/2 q'^T M q' (J)."""
         qd = _states(qd, 2, "qd", "active rates in rad/s")
         M = self.reduced_inertia(q)
-        return 0.5 * np.einsum("...i,...ij,...j->...", qd, M, qd)
+        validation.agree(q=np.shape(q), qd=qd.shape)
+        with np.errstate(over="ignore", invalid="ignore"):
+            energy = 0.5 * np.einsum("...i,...ij,...j->...", qd, M, qd)
+        validation.finite_result(energy, qd, "the kinetic energy 1/2 q'^T M q' overflows: the rates are too large")
+        return energy
