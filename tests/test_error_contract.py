@@ -71,7 +71,7 @@ def test_wrong_shape_or_type_is_input_error_and_value_error(robot, call):
 @pytest.mark.parametrize("kwargs, fragment", [
     ({"assembly": 2}, "assembly must be +1 or -1"),
     ({"working_mode": (1,)}, "working_mode must be a pair"),
-    ({"singular_tol": 2.0}, "singular_tol must be in (0, 1)"),
+    ({"singular_tol": 2.0}, "singular_tol must be in [1e-05, 1)"),
 ])
 def test_bad_robot_options_are_input_errors(kwargs, fragment):
     with pytest.raises(InputError, match=re.escape(fragment)):
