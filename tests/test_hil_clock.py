@@ -98,28 +98,30 @@ def test_auto_runs_task_paced_clients_in_lockstep_then_resumes_the_wall_clock():
     with card(timing="auto") as c:
         t = c.task_create_encoder_reader(100, CH, 2)
         c.task_start(t, Clock.HARDWARE_CLOCK_0, 1000.0, 50)
+        t0 = c.plant.t  # the wall clock counted from the open to the start
         buf = np.zeros(2, np.int32)
         time.sleep(0.2)  # a running task: the wall clock does not count
         while c.task_read_encoder(t, 1, buf):
             pass
-        assert c.plant.t == pytest.approx(0.05)
+        assert c.plant.t == pytest.approx(t0 + 0.05)
         c.task_stop(t)
         time.sleep(0.1)
         _counts(c)
-        assert 0.05 + 0.09 <= c.plant.t <= 0.05 + 0.2
+        assert t0 + 0.05 + 0.09 <= c.plant.t <= t0 + 0.05 + 0.2
 
 
 def test_auto_counts_the_wall_clock_from_the_moment_a_task_stops():
     with card(timing="auto") as c:
         t = c.task_create_encoder_reader(100, CH, 2)
         c.task_start(t, Clock.HARDWARE_CLOCK_0, 1000.0, HIL.INFINITE)
+        t0 = c.plant.t
         buf = np.zeros(2, np.int32)
         for _ in range(20):
             c.task_read_encoder(t, 1, buf)
         c.task_stop(t)
         time.sleep(0.1)
         _counts(c)
-        assert 0.02 + 0.09 <= c.plant.t <= 0.02 + 0.2
+        assert t0 + 0.02 + 0.09 <= c.plant.t <= t0 + 0.02 + 0.2
 
 
 def test_realtime_task_samples_come_by_the_wall_clock_and_overflow():

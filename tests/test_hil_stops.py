@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from conftest_hil import card, raises_code
-from fivebar.runtime import quarc
-from fivebar.runtime.errors import ClosureError, SingularityError
+from fivebar.runtime import Robot, quarc
+from fivebar.runtime.rig import Rig
 from fivebar.runtime.quarc import Clock, ErrorCode as E, PlantStopWarning
 
 CH = np.array([0, 1], dtype=np.uint32)
@@ -54,38 +54,35 @@ def test_joint_limits_from_the_configuration_are_the_stops():
         assert q[0] == pytest.approx(160.0, abs=0.1) and q[1] == pytest.approx(20.0, abs=0.1)
 
 
-def test_plant_failures_are_held_never_raised(monkeypatch):
-    with card(timing="lockstep", joint_limits=None) as c, warnings.catch_warnings():
-        warnings.simplefilter("ignore", PlantStopWarning)
-        rig = c.rig
-        real_step = rig.step
-        calls = {"n": 0}
-
-        def failing_step(n=1):
-            calls["n"] += 1
-            if 5 <= calls["n"] < 15:
-                raise (ClosureError if calls["n"] % 2 else SingularityError)([0.0, 0.0])
-            real_step(n)
-
-        monkeypatch.setattr(rig, "step", failing_step)
-        log = _run_open_loop(c, (3.0, 3.0), 30)
-        assert len(log) == 30 and c.plant.stops == 10
-        assert np.all(log[4:14] == log[4])  # held during the failures ...
-        assert np.any(log[-1] != log[4])  # ... and moving again afterwards
-        assert c.plant.t == pytest.approx(0.03)
-
-
-def test_non_finite_states_are_held_too(monkeypatch):
+def test_one_stop_layer_the_board_runs_the_rig_and_counts_its_stop_events():
+    """A runaway through the board ends exactly where the rig alone ends, given the board's ranges."""
     with card(timing="lockstep") as c, warnings.catch_warnings():
         warnings.simplefilter("ignore", PlantStopWarning)
-        rig = c.rig
+        log = _run_open_loop(c, (6.0, -6.0), 400)
+        got_q, got_hits, stops = c.rig.q.copy(), int(c.rig.stop_hits), c.plant.stops
+    rig = Rig(Robot.default())  # independent: the bare rig with the board's assumed ranges as its joint limits
+    rig.joint_limits = np.array(quarc.ASSUMED_JOINT_LIMITS)
+    rig.write_volts(np.array([6.0, -6.0]))
+    rig.step(400)
+    assert got_q.tolist() == rig.q.tolist()
+    assert log[-1].tolist() == rig.encoder_counts().tolist()
+    assert stops == got_hits == int(rig.stop_hits) > 0
 
-        def nan_step(n=1):
-            rig.q = np.array([np.nan, 0.0])
 
-        monkeypatch.setattr(rig, "step", nan_step)
-        log = _run_open_loop(c, (1.0, 1.0), 5)
-        assert log.tolist() == [[0, 0]] * 5 and np.all(np.isfinite(rig.q))
+def test_the_board_hands_its_joint_ranges_to_the_rig():
+    with card(timing="lockstep") as c:
+        assert c.rig.joint_limits.tolist() == [list(p) for p in quarc.ASSUMED_JOINT_LIMITS]
+    with card(timing="lockstep", joint_limits=None) as c:
+        assert c.rig.joint_limits is None
+    lim = ((0.5, 3.0), (0.2, 1.9))
+    with card(timing="lockstep", joint_limits=lim) as c:
+        assert c.rig.joint_limits.tolist() == [list(p) for p in lim]
+    quarc.configure(joint_limits=((0.0, 2.0), (0.0, 1.0)))  # the calibration pose (150, 30 deg) lies outside
+    try:
+        e = raises_code(E.UNABLE_TO_OPEN_DRIVER, quarc.HIL, "q4", "0")
+        assert "joint ranges" in e.get_error_message()
+    finally:
+        quarc.configure()
 
 
 def test_the_drive_saturates_at_the_dac_range():

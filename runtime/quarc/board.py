@@ -10,29 +10,47 @@ Timing (``timing``), one plant clock ``plant.t``:
   advances the plant to that sample's time, a write into a full task buffer advances it to
   the next sample the task consumes. Deterministic and as fast as the machine allows;
   immediate I/O alone never moves the robot.
-- ``"realtime"``: plant time follows the wall clock (``time.monotonic``) from the moment
-  the card was opened; every call first brings the plant up to now, task samples fall due
-  by the wall clock, blocking reads sleep until their sample is due and a task buffer not
-  read in time overflows, as on the card.
+- ``"realtime"``: plant time follows the wall clock (``time.monotonic``). A thread of its
+  own (:class:`PlantClock`) advances the plant in whole rig samples as the wall clock
+  passes them, latches reader samples, consumes writer samples and expires the watchdog
+  when they fall due -- whatever the client does. Every call first brings the plant up
+  to now (at most a sample or two of integration, since the clock keeps it current) and
+  answers at once; a blocking read sleeps until its sample exists; a reader not read in
+  time overflows, a writer not refilled in time underflows, as on the card.
 - ``"auto"`` (default): lockstep while a task is running, the wall clock otherwise -- a
   task-paced controller runs as fast as lockstep, a controller paced by ``time.sleep``
   sees the robot move as on the bench, and the watchdog expires by the wall clock.
+
+In the wall-clock timings a task's clock ticks on the plant's sample grid (its first
+sample one period after the first grid point at or after ``task_start``) and an event
+that falls between two rig samples takes effect at the next one (within 1/sample_rate);
+lockstep processes every event at its exact time.
+
+Threads: every HIL call and the plant clock hold :data:`LOCK` while they touch a board;
+a blocking call waits on :data:`WAKE` (which releases it), so a second client thread and
+the plant clock run meanwhile.
 """
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections import deque
 
 from .enumerations import BufferOverflowMode, DigitalState
 from .errors import ErrorCode, HILError
 
-__all__ = ["BoardState", "Task", "INFINITE", "TIMINGS"]
+__all__ = ["BoardState", "Task", "INFINITE", "TIMINGS", "LOCK", "WAKE", "PlantClock"]
 
 INFINITE = 0x7FFFFFFF
 TIMINGS = ("auto", "lockstep", "realtime")
 _WRAP = 1 << 24
 _HALF = 1 << 23
+#: One lock for every emulated board of the process (HIL calls and plant clocks).
+LOCK = threading.RLock()
+#: Signalled when a task's samples or state change (a blocking call waits on it).
+WAKE = threading.Condition(LOCK)
+_monotonic = time.monotonic
 
 
 class Task:
@@ -69,10 +87,40 @@ class Task:
         return f"<emulated HIL {kind} task, {self.size} samples, {'running' if self.running else 'stopped'}>"
 
 
+class PlantClock(threading.Thread):
+    """Advances one board's plant on the wall clock, sample by sample, until the board closes.
+
+    Each wake-up integrates the samples the wall clock has passed (one call of the rig's
+    C loop, which runs without the GIL) and goes back to sleep until the next sample is
+    due, so the client's thread is never held for more than one short slice.
+    """
+
+    def __init__(self, board):
+        super().__init__(name=f"emulated {board.spec.product} plant clock", daemon=True)
+        self.board = board
+        self.halt = False
+        self.plant_clock = True  # warnings raised here wait for the client's next call (see Plant)
+
+    def run(self):
+        board = self.board
+        period = 1.0 / board.plant.fs
+        with LOCK:
+            while not self.halt and board.open:
+                if board.lockstep_now():
+                    WAKE.wait(0.01)  # auto with a running task: the client drives the plant
+                    continue
+                before = board.events
+                board.sync()
+                if board.events != before:
+                    WAKE.notify_all()
+                delay = board.plant.t + period - board.wall_plant_time() if board.anchored else period
+                WAKE.wait(min(max(delay, 1e-4), period))
+
+
 class BoardState:
     """State of one open card (see module doc)."""
 
-    def __init__(self, spec, identifier, plant, timing, amplifier_enable=None):
+    def __init__(self, spec, identifier, plant, timing, amplifier_enable=None, counters=None):
         self.spec, self.identifier, self.plant, self.timing = spec, identifier, plant, timing
         self.key = (spec.type, identifier)
         self.open = True
@@ -80,8 +128,10 @@ class BoardState:
         self.ao = [0.0] * spec.analog_outputs
         self.ao_range = [spec.ao_ranges[0]] * spec.analog_outputs
         self.ai_range = [spec.ai_ranges[0]] * spec.analog_inputs
-        self.enc_offset = [0] * spec.encoders
-        self.enc_mode = [4] * spec.encoders
+        # The encoder counters (offset to the rig's counts, quadrature mode) live on the
+        # card: ``counters`` carries them over from the last time this card was open.
+        self.enc_offset, self.enc_mode = counters if counters is not None else ([0] * spec.encoders,
+                                                                                [4] * spec.encoders)
         self.enc_filter = [0.0] * spec.encoders
         self.dig_output = [False] * spec.digital   # direction: True = output
         self.dig_state = [False] * spec.digital
@@ -93,6 +143,7 @@ class BoardState:
         self.options = ""
         self.tasks = []
         self.int_props = {}
+        self.events = 0  # task samples latched or consumed, watchdog expiries (the clock's wake-up count)
         # watchdog
         self.wd_timeout = None
         self.wd_deadline = math.inf
@@ -107,6 +158,10 @@ class BoardState:
         self.anchor_plant = 0.0
         self.lag = 0.0  # s of wall time the plant could not keep up with (slower than real time)
         self.sync()
+        self.clock = None
+        if timing != "lockstep":
+            self.clock = PlantClock(self)
+            self.clock.start()
 
     # --- time ------------------------------------------------------------------------
 
@@ -124,15 +179,16 @@ class BoardState:
         """Bring the plant up to the wall clock (realtime, and auto while no task runs).
 
         The plant advances in whole rig samples here (it lags the wall clock by less than
-        one), so a tight loop of immediate calls costs no partial steps. Where the machine
-        integrates a span slower than real time, the time spent integrating it is not
-        counted: plant time then runs slower than the wall clock (``lag`` sums what was
-        not counted) instead of falling ever further behind.
+        one). Where the machine integrates a span slower than real time, the time spent
+        integrating it is not counted: plant time then runs slower than the wall clock
+        (``lag`` sums what was not counted) instead of falling ever further behind.
         """
+        if self.plant.pending and not getattr(threading.current_thread(), "plant_clock", False):
+            self.plant.issue_pending()
         if self.lockstep_now():
             self.anchored = False
             return
-        now = time.monotonic()
+        now = _monotonic()
         if not self.anchored:
             self.anchored, self.anchor_wall, self.anchor_plant = True, now, self.plant.t
             return
@@ -140,31 +196,50 @@ class BoardState:
         steps = math.floor((self.anchor_plant + (now - self.anchor_wall) - plant.t) * plant.fs + 1e-9)
         if steps >= 1:
             span = steps / plant.fs
-            self.advance_to(plant.t + span)
-            spent = time.monotonic() - now
+            self.advance_to(plant.t + span, exact=False)
+            spent = _monotonic() - now
             if spent > span:  # slower than real time: the plant's clock stops while it is integrated
                 self.anchor_wall += spent
                 self.lag += spent
 
     def wall_plant_time(self) -> float:
-        return self.anchor_plant + (time.monotonic() - self.anchor_wall)
+        return self.anchor_plant + (_monotonic() - self.anchor_wall)
+
+    def grid_after(self, t_plant: float) -> float:
+        """The first plant sample at or after ``t_plant`` (the wall-clock timings' event grid)."""
+        plant = self.plant
+        n = math.ceil((t_plant - plant.t) * plant.fs - 1e-6)
+        return plant.t + max(n, 0) / plant.fs
+
+    def task_origin(self) -> float:
+        """Plant time a task started now counts its samples from."""
+        if self.lockstep_now():
+            return self.plant.t
+        self.sync()
+        return self.grid_after(self.wall_plant_time())
 
     def wait_until(self, t_plant: float) -> None:
-        """Block until plant time ``t_plant`` (lockstep: integrate; otherwise sleep, then sync)."""
+        """Block until the plant has reached ``t_plant`` (lockstep: integrate; otherwise wait for
+        the wall clock, the lock released meanwhile, then sync)."""
         if self.lockstep_now():
             self.advance_to(t_plant)
             return
         if not self.anchored:
             self.sync()
-        delay = t_plant - self.wall_plant_time()
+        target = self.grid_after(t_plant)
+        delay = target - self.wall_plant_time()
         if delay > 0:
-            time.sleep(delay)
+            WAKE.wait(delay)
         self.sync()
-        if self.plant.t < t_plant:  # the sleep ended a hair early
-            self.advance_to(t_plant)
+        if not self.lockstep_now() and self.plant.t < target - 1e-9 and target <= self.wall_plant_time():
+            self.advance_to(target, exact=False)  # the wait ended a hair early
 
-    def advance_to(self, target: float) -> None:
-        """Integrate the plant to ``target``, processing task samples and watchdog expiry on the way."""
+    def advance_to(self, target: float, exact: bool = True) -> None:
+        """Integrate the plant to ``target``, processing task samples and watchdog expiry on the way.
+
+        ``exact``: each event at its own time (partial rig steps where needed); otherwise
+        in whole rig samples, each event at the first sample at or after its time.
+        """
         plant = self.plant
         while True:
             when, who = target, None
@@ -176,10 +251,16 @@ class BoardState:
             if self.wd_deadline <= when:
                 when, who = self.wd_deadline, self
             if when > plant.t:
-                plant.advance(when - plant.t)
-                plant.t = when
+                if exact:
+                    plant.advance(when - plant.t)
+                    plant.t = when
+                else:
+                    n = math.ceil((when - plant.t) * plant.fs - 1e-6)
+                    if n >= 1:
+                        plant.advance(n / plant.fs)
             if who is None:
                 return
+            self.events += 1
             if who is self:
                 self._expire()
             elif who.writer:
@@ -236,6 +317,7 @@ class BoardState:
 
     def stop_task(self, task: Task) -> None:
         task.running = False
+        WAKE.notify_all()
 
     def delete_task(self, task: Task) -> None:
         task.running, task.deleted = False, True
@@ -327,15 +409,21 @@ class BoardState:
             self.other_out[c] = v
         self.apply_outputs()
 
+    def now(self) -> float:
+        """Plant time of this moment: the plant's own in lockstep, the wall clock's otherwise."""
+        if self.anchored and not self.lockstep_now():
+            return self.wall_plant_time()
+        return self.plant.t
+
     def watchdog_start(self, timeout: float) -> None:
         self.wd_timeout = timeout
         self.wd_expired = False
-        self.wd_deadline = self.plant.t + timeout
+        self.wd_deadline = self.now() + timeout
 
     def watchdog_reload(self) -> bool:
         if self.wd_timeout is None or self.wd_expired:
             return False
-        self.wd_deadline = self.plant.t + self.wd_timeout
+        self.wd_deadline = self.now() + self.wd_timeout
         return True
 
     def watchdog_stop(self) -> None:
@@ -352,6 +440,9 @@ class BoardState:
     def close(self) -> None:
         if not self.open:
             return
+        if self.clock is not None:
+            self.clock.halt = True
+            WAKE.notify_all()
         for task in list(self.tasks):
             self.delete_task(task)
         self.watchdog_stop()
@@ -363,6 +454,7 @@ class BoardState:
         except Exception:  # noqa: BLE001 - closing must not fail
             pass
         self.open = False
+        WAKE.notify_all()  # a call blocked on this card's tasks returns
 
 
 def check_open(board) -> BoardState:

@@ -6,18 +6,21 @@ with the source of each code and marks what is assumed.
 """
 from __future__ import annotations
 
+import functools
 import math
 import operator
+import time
 import warnings
 import weakref
 
 from ..errors import FivebarError
 from . import buffers as B
-from .board import INFINITE, TIMINGS, BoardState, Task, check_open
+from .board import INFINITE, LOCK, TIMINGS, WAKE, BoardState, Task, check_open
 from .boards import BOARDS, board_names
 from .enumerations import BufferOverflowMode, DigitalState, IntegerProperty, StringProperty
 from .errors import ErrorCode as E
 from .errors import HILError
+from .plant import _user_stacklevel
 from .types import Version
 
 __all__ = ["HIL", "HILTakeoverWarning", "configure", "current_configuration", "ASSUMED_JOINT_LIMITS"]
@@ -29,6 +32,12 @@ _CONFIG = {"robot": None, "rig": {}, "timing": "auto", "amplifier_enable": None,
 #: prints no joint ranges (docs/hil.md).
 ASSUMED_JOINT_LIMITS = ((0.0, math.pi), (0.0, math.pi))
 _OPEN: dict = {}  # (type, identifier) -> BoardState
+#: The robots behind the cards: (type, identifier) -> [plant, encoder counters, wall time of close].
+#: A card closed and opened again finds its robot where it left it; ``configure`` sets up a new one.
+_ROBOTS: dict = {}
+#: Longest stretch of wall time integrated at a reopen (s): the robot, driven at 0 V since the
+#: close, has come to rest long before (friction).
+_REOPEN_SPAN = 10.0
 _SYSTEM_CLOCK_MAX_HZ = 10_000.0  # assumed limit of the emulated system clocks
 _WATCHDOG_RANGE = (1e-6, 1e4)    # s, assumed
 _EMULATOR_VERSION = (2, 0, 0, 0)
@@ -78,8 +87,10 @@ def configure(robot=None, timing: str = "auto", realtime=None, amplifier_enable=
             raise ValueError(f"joint_limits must be ((lo, hi), (lo, hi)) in rad with lo < hi, 'description' or None; "
                              f"got {joint_limits!r}")
         joint_limits = tuple(tuple(p) for p in lim)
-    _CONFIG.update(robot=robot, timing=timing, rig=dict(rig_options), amplifier_enable=amplifier_enable, board=board,
-                   joint_limits=joint_limits)
+    with LOCK:
+        _CONFIG.update(robot=robot, timing=timing, rig=dict(rig_options), amplifier_enable=amplifier_enable,
+                       board=board, joint_limits=joint_limits)
+        _ROBOTS.clear()  # a new set-up: the next card opened gets a robot built from it
 
 
 def current_configuration() -> dict:
@@ -96,13 +107,41 @@ STATS = {"cards": 0, "stops": 0, "lag_s": 0.0}
 
 def _release(board: BoardState) -> None:
     """Finalizer of a HIL object: free its board (a card dropped without close())."""
-    if board.open:
-        STATS["cards"] += 1
-        STATS["stops"] += board.plant.stops
-        STATS["lag_s"] += board.lag
-    board.close()
-    if _OPEN.get(board.key) is board:
-        del _OPEN[board.key]
+    with LOCK:
+        if board.open:
+            STATS["cards"] += 1
+            STATS["stops"] += board.plant.stops - board.stops_at_open
+            STATS["lag_s"] += board.lag
+        board.close()
+        if _OPEN.get(board.key) is board:
+            del _OPEN[board.key]
+        kept = _ROBOTS.get(board.key)
+        if kept is not None and kept[0] is board.plant:
+            kept[2] = time.monotonic()
+
+
+def _robot_for(key):
+    """The plant and encoder counters of card ``key``: the ones it left at its last close, else new."""
+    kept = _ROBOTS.get(key)
+    if kept is None:
+        kept = _ROBOTS[key] = [_make_plant(), None, None]
+        return kept[0], None
+    plant, counters, closed = kept
+    if closed is not None and _CONFIG["timing"] != "lockstep":
+        # The robot went on under 0 V while the card was closed (lockstep: no wall time counts).
+        span = min(time.monotonic() - closed, _REOPEN_SPAN)
+        plant.advance(math.floor(span * plant.fs) / plant.fs)
+    kept[2] = None
+    return plant, counters
+
+
+def _locked(fn):
+    """The method under the emulator's lock (one HIL call at a time; the plant clock waits)."""
+    @functools.wraps(fn)
+    def call(*args, **kwargs):
+        with LOCK:
+            return fn(*args, **kwargs)
+    return call
 
 
 # kind -> (number of channels of the spec, NOT_SUPPORTED, TOO_MANY, INVALID, MISSING channels, MISSING buffer)
@@ -192,13 +231,16 @@ class HIL:
             # (a notebook cell re-run, a script that never closed its card); the other object
             # becomes invalid, as after close().
             warnings.warn(f"the emulated {spec.product} \"0\" was still open in another HIL object; "
-                          f"that object is closed now", HILTakeoverWarning, stacklevel=3)
+                          f"that object is closed now", HILTakeoverWarning, stacklevel=_user_stacklevel())
             _release(previous)
+        key = (spec.type, card_identifier)
         try:
-            plant = _make_plant()
+            plant, counters = _robot_for(key)
         except (FivebarError, ValueError, TypeError) as exc:  # the emulator's configuration, not the client
             raise HILError(-E.UNABLE_TO_OPEN_DRIVER, f"{type(exc).__name__}: {exc} (see quarc.configure)") from None
-        board = BoardState(spec, card_identifier, plant, _CONFIG["timing"], _CONFIG["amplifier_enable"])
+        board = BoardState(spec, card_identifier, plant, _CONFIG["timing"], _CONFIG["amplifier_enable"], counters)
+        board.stops_at_open = plant.stops
+        _ROBOTS[key][1] = (board.enc_offset, board.enc_mode)
         if board.amplifier_enable is not None and board.amplifier_enable >= spec.digital:
             board.amplifier_enable = None
         _OPEN[board.key] = board
@@ -961,11 +1003,12 @@ class HIL:
                 if other is not task and other.running and other.clock == clock and not other.finished():
                     raise HILError(-E.HARDWARE_CLOCK_IN_USE, f"hardware clock {clock} already times another task")
         task.clock, task.period, task.total = clock, 1.0 / frequency, num_samples
-        task.t0, task.k, task.accepted = board.plant.t, 0, 0
+        board.sync()
+        task.k, task.accepted = 0, 0
         task.buffer.clear()
         task.overflowed = False
         task.running = True
-        board.sync()
+        task.t0 = board.task_origin()
 
     def task_flush(self, task):
         task = self._task(task)
@@ -1210,7 +1253,9 @@ class HIL:
 
 
 def _make_plant():
-    """A fresh emulated rig (and its stops) for a card being opened."""
+    """A fresh emulated rig for a card being opened; the card's joint ranges are the rig's stops."""
+    import numpy as np
+
     from ..rig import Rig
     from ..robot import Robot
     from .plant import Plant
@@ -1220,8 +1265,18 @@ def _make_plant():
     limits = _CONFIG["joint_limits"]
     if limits == "description":
         limits = getattr(robot.parameters, "joint_limits", None) or ASSUMED_JOINT_LIMITS
-    return Plant(rig, limits)
+    rig.joint_limits = None if limits is None else np.array(limits, dtype=float).reshape(2, 2)
+    if limits is not None and np.any((rig.q < rig.joint_limits[:, 0]) | (rig.q > rig.joint_limits[:, 1])):
+        raise ValueError(f"the rig's start pose {rig.q.tolist()} rad lies outside the joint ranges "
+                         f"{rig.joint_limits.tolist()} rad")
+    return Plant(rig)
 
 
 # Named so that BufferOverflowMode is importable from here, as from Quanser's hil module.
 _ = BufferOverflowMode
+
+for _name, _fn in list(vars(HIL).items()):
+    if not _name.startswith("_") and callable(_fn) and not isinstance(_fn, (staticmethod, type)):
+        setattr(HIL, _name, _locked(_fn))
+HIL.close_all = staticmethod(_locked(HIL.close_all))
+del _name, _fn

@@ -22,6 +22,7 @@ class _NullRig:
         self.robot, self.sample_rate, self.counts_per_rev = rig.robot, rig.sample_rate, rig.counts_per_rev
         self.q, self.qd, self.t, self.zero = rig.q.copy(), rig.qd.copy(), 0.0, rig.zero.copy()
         self.volts = np.zeros(2)
+        self.stop_hits = np.zeros((), dtype=np.int64)
 
     def step(self, n=1):
         self.t += n / self.sample_rate
