@@ -220,6 +220,20 @@ class CRigEngine:
         rig.stuck = stuck != 0
         rig.t += n_samples / rig.sample_rate
 
+    def stepper(self):
+        """``step(n)`` bound to the rig's present arrays and settings (for the HIL plant, which owns
+        its rig and changes neither; ~4 us a call instead of ~15). Rebind after any change."""
+        self.step(0)
+        _, head, ptrs, stuck, hits, tail, fn, _keep = self._step_args
+        rig = self.rig
+
+        def step(n: int) -> None:
+            stuck[...] = rig.stuck
+            fn(*head, n, *ptrs, *tail)
+            rig.stuck = stuck != 0
+            rig.t += n / rig.sample_rate
+        return step
+
     def supports(self, controller) -> bool:
         """True for the controllers the generated loop implements, on this rig's robot."""
         from .control import PID, ModelBased

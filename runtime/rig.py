@@ -238,6 +238,12 @@ class Rig:
 
     def encoder_counts(self) -> np.ndarray:
         """Encoder counts (int64) since the start pose, per joint (``counts_per_rev`` per joint turn)."""
+        q, z = self.q, self.zero
+        if not self.batch and type(q) is np.ndarray and q.shape == (2,) and math.isfinite(q[0] + q[1]):
+            # One rig (the HIL board's call): the same arithmetic on plain floats, no temporaries.
+            c, tp = self.counts_per_rev, 2 * np.pi
+            return np.array([math.floor((q[0] - z[0]) * c / tp + 0.5), math.floor((q[1] - z[1]) * c / tp + 0.5)],
+                            dtype=np.int64)
         return np.floor((self.q - self.zero) * self.counts_per_rev / (2 * np.pi) + 0.5).astype(np.int64)
 
     def counts_to_angles(self, counts) -> np.ndarray:
@@ -333,6 +339,10 @@ class Rig:
                 self.qd = np.where(out, 0.0, self.qd)
                 self.stop_hits += out.any(axis=-1)
         return (np.sign(self.qd) != np.sign(v)) & (v != 0)
+
+    def stepper(self):
+        """A lean ``step(n)`` bound to the rig's present arrays and settings (see CRigEngine.stepper)."""
+        return self.step if self._engine is None else self._engine.stepper()
 
     def step(self, n_samples: int = 1) -> None:
         """Advance by n samples (1/sample_rate each) under the voltages last written."""

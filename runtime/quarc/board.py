@@ -107,6 +107,7 @@ class PlantClock(threading.Thread):
         with LOCK:
             while not self.halt and board.open:
                 if board.lockstep_now():
+                    board.anchored = False
                     WAKE.wait(0.01)  # auto with a running task: the client drives the plant
                     continue
                 before = board.events
@@ -214,6 +215,7 @@ class BoardState:
     def task_origin(self) -> float:
         """Plant time a task started now counts its samples from."""
         if self.lockstep_now():
+            self.anchored = False  # the wall clock counts again from the moment the task ends
             return self.plant.t
         self.sync()
         return self.grid_after(self.wall_plant_time())
@@ -267,6 +269,24 @@ class BoardState:
                 self._consume(who)
             else:
                 self._latch(who)
+
+    def next_sample(self, task: Task) -> None:
+        """Lockstep: integrate to ``task``'s next sample and process it (advance_to, shortened for
+        the case of one task and no watchdog due before it)."""
+        due = task.t0 + (task.k + 1) * task.period
+        self.anchored = False
+        if len(self.tasks) != 1 or self.wd_deadline <= due:
+            self.advance_to(due)
+            return
+        plant = self.plant
+        if due > plant.t:
+            plant.advance(due - plant.t)
+            plant.t = due
+        self.events += 1
+        if task.writer:
+            self._consume(task)
+        else:
+            self._latch(task)
 
     # --- tasks -----------------------------------------------------------------------
 

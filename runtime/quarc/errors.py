@@ -264,6 +264,12 @@ class GenericError(Exception):
         super().__init__(error_code)
         self.error_code = error_code
         self.detail = detail  # emulator extra: what exactly was wrong
+        if detail and hasattr(self, "add_note"):
+            # str(e) stays the number (as Quanser's); an uncaught error's traceback shows the text too.
+            try:
+                self.add_note(self.get_error_message())
+            except GenericError:
+                self.add_note(detail)
 
     def __str__(self):
         return str(self.error_code)

@@ -6,12 +6,15 @@ with the source of each code and marks what is assumed.
 """
 from __future__ import annotations
 
+import array
 import functools
 import math
 import operator
 import time
 import warnings
 import weakref
+
+import numpy as np
 
 from ..errors import FivebarError
 from . import buffers as B
@@ -40,7 +43,9 @@ _ROBOTS: dict = {}
 _REOPEN_SPAN = 10.0
 _SYSTEM_CLOCK_MAX_HZ = 10_000.0  # assumed limit of the emulated system clocks
 _WATCHDOG_RANGE = (1e-6, 1e4)    # s, assumed
-_EMULATOR_VERSION = (2, 0, 0, 0)
+_EMULATOR_VERSION = (2, 1, 0, 0)
+#: Release date and time of this emulator version, as integers YYYYMMDD and HHMMSS (assumed format).
+_EMULATOR_DATE, _EMULATOR_TIME = 20261216, 120000
 
 
 def configure(robot=None, timing: str = "auto", realtime=None, amplifier_enable=None, board=None,
@@ -192,6 +197,96 @@ def _describe(channels) -> str:
     if isinstance(channels, range):
         return f"{channels.start}-{channels.stop - 1}"
     return f"{channels[0]}-{channels[-1]}" if len(channels) > 2 else ", ".join(map(str, channels))
+
+
+# --- the lean path of the two calls a 1 kHz controller makes per sample -------------------
+# (task_read_encoder of one sample, write_analog): the same checks as the general path for
+# the buffers such controllers pass (contiguous NumPy arrays and array.array); anything
+# else, and every error, goes the general way, which says what is wrong.
+
+_CHANNELS_SEEN: dict = {}  # (card type, kind, n, format, channel bytes) -> validated channel list
+_INT4 = frozenset("iIlL")
+_isfinite = math.isfinite
+
+
+def _raw(buf):
+    """(format, bytes) of a contiguous NumPy array or array.array, else None."""
+    t = type(buf)
+    if t is np.ndarray:
+        return (buf.dtype.str, buf.tobytes()) if buf.flags.c_contiguous and buf.ndim == 1 else None
+    if t is array.array:
+        return buf.typecode, buf.tobytes()
+    return None
+
+
+def _seen_channels(hil, board, channels, n, kind):
+    """The validated channels of a buffer validated before (its format and bytes unchanged)."""
+    raw = _raw(channels)
+    if raw is None:
+        return None
+    key = (board.spec.type, kind, n) + raw
+    chs = _CHANNELS_SEEN.get(key)
+    if chs is None:
+        chs = hil._chans(board, channels, n, kind, "channels")  # raises for a bad one
+        if len(_CHANNELS_SEEN) > 256:
+            _CHANNELS_SEEN.clear()
+        _CHANNELS_SEEN[key] = chs
+    return chs
+
+
+def _floats(buf, n):
+    """``n`` finite float64 values of a contiguous float64 buffer, else None."""
+    t = type(buf)
+    if t is np.ndarray:
+        if buf.dtype.char != "d" or not buf.flags.c_contiguous or buf.ndim != 1 or buf.shape[0] < n:
+            return None
+        values = buf[:n].tolist()
+    elif t is array.array:
+        if buf.typecode != "d" or len(buf) < n:
+            return None
+        values = buf.tolist()[:n]
+    else:
+        return None
+    for v in values:
+        if not _isfinite(v):
+            return None
+    return values
+
+
+def _one_encoder_sample(task, buffer):
+    """One sample of a running lockstep encoder reader into ``buffer``; None: the general path decides."""
+    board = task.board
+    if (task.deleted or not task.running or task.overflowed or task.writer or not board.open
+            or board.plant.pending or not board.lockstep_now()):
+        return None
+    width = task.width[1]
+    t = type(buffer)
+    if not width or task.width[0] or task.width[2] or task.width[3]:
+        return None
+    if t is np.ndarray:
+        if (buffer.dtype.char not in _INT4 or buffer.dtype.itemsize != 4 or not buffer.flags.c_contiguous
+                or not buffer.flags.writeable or buffer.ndim != 1 or buffer.shape[0] < width):
+            return None
+    elif t is array.array:
+        if buffer.typecode not in _INT4 or buffer.itemsize != 4 or len(buffer) < width:
+            return None
+    else:
+        return None
+    buf = task.buffer
+    if not buf:
+        if task.finished():
+            return None
+        board.next_sample(task)
+        if not buf:
+            return None
+    counts = buf.popleft()[1]
+    if t is np.ndarray:
+        buffer[:width] = counts if buffer.dtype.kind == "i" else [v & 0xFFFF_FFFF for v in counts]
+    else:
+        unsigned = buffer.typecode in "IL"
+        for i, v in enumerate(counts):
+            buffer[i] = v & 0xFFFF_FFFF if unsigned else v
+    return 1
 
 
 class HIL:
@@ -601,6 +696,12 @@ class HIL:
             IntegerProperty.SUBVENDOR_ID: 0, IntegerProperty.SUBPRODUCT_ID: 0,
             IntegerProperty.MAJOR_VERSION: _EMULATOR_VERSION[0], IntegerProperty.MINOR_VERSION: _EMULATOR_VERSION[1],
             IntegerProperty.BUILD: _EMULATOR_VERSION[3], IntegerProperty.REVISION: _EMULATOR_VERSION[2],
+            IntegerProperty.DATE: _EMULATOR_DATE, IntegerProperty.TIME: _EMULATOR_TIME,
+            # The emulated card's firmware is the emulator (assumed: same numbers as the driver's).
+            IntegerProperty.FIRMWARE_MAJOR_VERSION: _EMULATOR_VERSION[0],
+            IntegerProperty.FIRMWARE_MINOR_VERSION: _EMULATOR_VERSION[1],
+            IntegerProperty.FIRMWARE_BUILD: _EMULATOR_VERSION[3], IntegerProperty.FIRMWARE_REVISION: _EMULATOR_VERSION[2],
+            IntegerProperty.FIRMWARE_DATE: _EMULATOR_DATE, IntegerProperty.FIRMWARE_TIME: _EMULATOR_TIME,
             IntegerProperty.NUMBER_OF_ANALOG_INPUTS: spec.analog_inputs,
             IntegerProperty.NUMBER_OF_ENCODER_INPUTS: spec.encoders,
             IntegerProperty.NUMBER_OF_DIGITAL_INPUTS: spec.digital,
@@ -765,6 +866,15 @@ class HIL:
     # === immediate writes ==============================================================
 
     def write_analog(self, channels, num_channels, buffer):
+        board = self._board
+        if board is not None and board.open and type(num_channels) is int and num_channels > 0:
+            chs = _seen_channels(self, board, channels, num_channels, "analog output")
+            values = None if chs is None else _floats(buffer, num_channels)
+            if values is not None:
+                board.sync()
+                if not board.wd_expired:
+                    board.write_analog(chs, values)
+                return
         board = self._card()
         chs = self._chans(board, channels, num_channels, "analog output", "channels")
         if chs:
@@ -1099,6 +1209,10 @@ class HIL:
 
     def task_read_encoder(self, task, num_samples, buffer) -> int:
         """Read ``num_samples`` samples, sample-major; blocks; fewer (down to 0) once the task is done."""
+        if type(num_samples) is int and num_samples == 1 and type(task) is Task:
+            got = _one_encoder_sample(task, buffer)
+            if got is not None:
+                return got
         return self._task_read_one(task, num_samples, buffer, 1, "encoder")
 
     def task_read_digital(self, task, num_samples, buffer) -> int:

@@ -60,6 +60,8 @@ class Plant:
         self._last_volts = (None, None)
         self._rig_volts = None
         self.scale = _TWO_PI / rig.counts_per_rev
+        self._stepper = None
+        self._bound = None  # what the stepper was bound to: (q, qd, volts, stop_hits, sample_rate)
 
     # --- time ------------------------------------------------------------------------
 
@@ -71,11 +73,23 @@ class Plant:
         n = dt * self.fs
         whole = int(n + 1e-6)
         if whole:
-            self.rig.step(whole)
+            self._step(whole)
         rest = dt - whole / self.fs
         if rest > 1e-9:
             self._short_step(rest)
         self._count()
+
+    def _step(self, n: int) -> None:
+        """``n`` rig samples through the rig's lean stepper, bound again whenever the rig's
+        arrays or sample rate are not the ones it was bound to."""
+        rig = self.rig
+        b = self._bound
+        if (b is None or b[0] is not rig.q or b[1] is not rig.qd or b[2] is not rig.volts
+                or b[3] is not rig.stop_hits or b[4] != rig.sample_rate):
+            make = getattr(rig, "stepper", None)
+            self._stepper = rig.step if make is None else make()
+            self._bound = (rig.q, rig.qd, rig.volts, rig.stop_hits, rig.sample_rate)
+        self._stepper(n)
 
     def _short_step(self, dt: float) -> None:
         """One rig step of ``dt`` < 1/fs seconds (a task rate the rig's rate does not divide)."""
