@@ -51,6 +51,7 @@ LOCK = threading.RLock()
 #: Signalled when a task's samples or state change (a blocking call waits on it).
 WAKE = threading.Condition(LOCK)
 _monotonic = time.monotonic
+_thread_time = time.thread_time
 
 
 class Task:
@@ -180,9 +181,10 @@ class BoardState:
         """Bring the plant up to the wall clock (realtime, and auto while no task runs).
 
         The plant advances in whole rig samples here (it lags the wall clock by less than
-        one). Where the machine integrates a span slower than real time, the time spent
-        integrating it is not counted: plant time then runs slower than the wall clock
-        (``lag`` sums what was not counted) instead of falling ever further behind.
+        one). Where the machine integrates a span slower than real time (CPU time of this
+        thread, not a wait for the processor: a process held up by others catches up), the
+        time spent integrating it is not counted: plant time then runs slower than the wall
+        clock (``lag`` sums what was not counted) instead of falling ever further behind.
         """
         if self.plant.pending and not getattr(threading.current_thread(), "plant_clock", False):
             self.plant.issue_pending()
@@ -197,8 +199,9 @@ class BoardState:
         steps = math.floor((self.anchor_plant + (now - self.anchor_wall) - plant.t) * plant.fs + 1e-9)
         if steps >= 1:
             span = steps / plant.fs
+            cpu = _thread_time()
             self.advance_to(plant.t + span, exact=False)
-            spent = _monotonic() - now
+            spent = _thread_time() - cpu
             if spent > span:  # slower than real time: the plant's clock stops while it is integrated
                 self.anchor_wall += spent
                 self.lag += spent
@@ -314,6 +317,12 @@ class BoardState:
         buf.append(sample)
 
     def _consume(self, task: Task) -> None:
+        if not task.accepted and not self.lockstep_now():
+            # Wall clock, nothing written yet: the writer's clock starts with its first sample
+            # (assumed; the client's first write after task_start may come a scheduling delay
+            # late on a shared machine -- in lockstep it never is, and an empty writer runs dry).
+            task.t0 += task.period
+            return
         task.k += 1
         if not task.buffer:
             if task.mode == BufferOverflowMode.ERROR_ON_OVERFLOW:

@@ -1,0 +1,225 @@
+"""How the emulated board keeps time, measured: call latency, task pacing, overflows, lockstep speed.
+
+Used by ``bench/hil.py`` (the record behind docs/hil.md) and, in short runs, by the tests.
+Each function opens its own card and closes it; the figures are wall-clock on whatever
+machine runs them (the bench records the machine's load with them). Measurements, not
+tests: nothing here asserts.
+"""
+from __future__ import annotations
+
+import os
+import statistics
+import time
+import warnings
+
+import numpy as np
+
+from . import HIL, Clock, HILError, PlantStopWarning, configure
+
+__all__ = ["latency", "pacing", "overflows", "writer_underflows", "lockstep", "load"]
+
+CH = np.array([0, 1], dtype=np.uint32)
+#: Open-loop voltages of the three states the latencies are measured in.
+STATES = {"rest": (0.0, 0.0), "moving": (1.5, 1.5), "stop": (8.0, -8.0)}
+
+
+def load() -> dict:
+    """The machine: cores and load averages (1, 5, 15 min)."""
+    one, five, fifteen = os.getloadavg()
+    return {"cores": os.cpu_count(), "load_1min": round(one, 2), "load_5min": round(five, 2),
+            "load_15min": round(fifteen, 2)}
+
+
+def _percentiles(samples_s) -> dict:
+    a = np.asarray(samples_s) * 1e6
+    return {"median_us": round(float(np.median(a)), 2), "p99_us": round(float(np.percentile(a, 99)), 2),
+            "max_us": round(float(a.max()), 1), "calls": int(a.size)}
+
+
+class _Card:
+    """A card opened under ``configure(**config)`` and closed (and the configuration reset) after."""
+
+    def __init__(self, board="q4", **config):
+        self.board, self.config = board, config
+
+    def __enter__(self):
+        configure(**self.config)
+        self.card = HIL(self.board, "0")
+        return self.card
+
+    def __exit__(self, *exc):
+        self.card.close()
+        configure()
+
+
+def latency(calls: int = 2000, settle: float = 0.3, pace: float = 5e-4) -> dict:
+    """Median and p99 (us) of read_encoder, write_analog, task_read_encoder and watchdog_reload,
+    wall-clock timing, with the robot at rest, moving and pushed into a stop.
+
+    Immediate calls are spaced by ``pace`` s of sleep (a client doing other work meanwhile),
+    so the plant clock has integrated a sample or so between two calls. task_read_encoder
+    is timed on a sample that is due (the call itself, not the wait for the next sample).
+    """
+    out = {}
+    counts = np.zeros(2, np.int32)
+    with warnings.catch_warnings(), _Card(timing="realtime") as card:
+        warnings.simplefilter("ignore", PlantStopWarning)
+        for state, volts in STATES.items():
+            v = np.array(volts)
+            card.write_analog(CH, 2, v)
+            time.sleep(settle)
+            rows = {}
+
+            def timed(fn, n=calls, gap=pace):
+                spans = []
+                for _ in range(n):
+                    t = time.perf_counter()
+                    fn()
+                    spans.append(time.perf_counter() - t)
+                    if gap:
+                        time.sleep(gap)
+                return _percentiles(spans)
+
+            rows["read_encoder"] = timed(lambda: card.read_encoder(CH, 2, counts))
+            rows["write_analog"] = timed(lambda: card.write_analog(CH, 2, v))
+            card.watchdog_start(10.0)
+            rows["watchdog_reload"] = timed(card.watchdog_reload)
+            card.watchdog_stop()
+            task = card.task_create_encoder_reader(1000, CH, 2)
+            card.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, HIL.INFINITE)
+            spans = []
+            for _ in range(max(calls // 200, 2)):
+                time.sleep(0.25)  # ~250 samples due in the task's buffer
+                for _ in range(200):
+                    t = time.perf_counter()
+                    card.task_read_encoder(task, 1, counts)
+                    spans.append(time.perf_counter() - t)
+            rows["task_read_encoder"] = _percentiles(spans)
+            card.task_stop(task)
+            card.task_delete(task)
+            out[state] = rows
+        out["stop_events"] = card.plant.stops
+    return out
+
+
+def pacing(seconds: float, volts=(0.0, 0.0), frequency: float = 1000.0, buffer: int = 100) -> dict:
+    """A client reading a hardware-clocked encoder task one sample at a time, as Quanser's
+    examples do: samples per wall second over ``seconds``, how late each sample came after its
+    due time (median, p99, ms), its -111 count and the stop events on the way."""
+    n = int(round(seconds * frequency))
+    counts = np.zeros(2, np.int32)
+    late = []
+    errors = 0
+    with warnings.catch_warnings(), _Card(timing="realtime") as card:
+        warnings.simplefilter("ignore", PlantStopWarning)
+        card.write_analog(CH, 2, np.array(volts, float))
+        task = card.task_create_encoder_reader(buffer, CH, 2)
+        card.task_start(task, Clock.HARDWARE_CLOCK_0, frequency, n)
+        board = card._board
+        t0_wall = time.monotonic() - (board.wall_plant_time() - task.t0)  # wall time of the task's origin
+        got = 0
+        while True:
+            try:
+                r = card.task_read_encoder(task, 1, counts)
+            except HILError:
+                errors += 1
+                break
+            if r == 0:
+                break
+            got += 1
+            late.append(time.monotonic() - (t0_wall + got / frequency))
+        wall = time.monotonic() - t0_wall
+        stops = card.plant.stops
+    late_ms = np.asarray(late) * 1e3
+    return {"seconds": seconds, "samples": got, "real_time_factor": round(got / frequency / wall, 4),
+            "late_median_ms": round(float(np.median(late_ms)), 3) if got else None,
+            "late_p99_ms": round(float(np.percentile(late_ms, 99)), 3) if got else None,
+            "overflow_errors": errors, "stop_events": stops, "volts": list(volts)}
+
+
+def overflows(seconds: float = 2.0, stall: float = 0.0, every: int = 500, buffer: int = 100) -> dict:
+    """-111 errors of a 1 kHz reader client: one that keeps up (``stall`` 0) and one that stops
+    reading for ``stall`` s every ``every`` samples (longer than its buffer of ``buffer`` samples)."""
+    n = int(seconds * 1000)
+    counts = np.zeros(2, np.int32)
+    errors, got = 0, 0
+    with _Card(timing="realtime") as card:
+        task = card.task_create_encoder_reader(buffer, CH, 2)
+        card.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, n)
+        while True:
+            try:
+                r = card.task_read_encoder(task, 1, counts)
+            except HILError as e:
+                if e.error_code != -111:
+                    raise
+                errors += 1
+                card.task_stop(task)  # as a client does after the error: start again
+                card.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, n - got)
+                continue
+            if r == 0:
+                break
+            got += 1
+            if stall and got % every == 0:
+                time.sleep(stall)
+    return {"seconds": seconds, "stall_s": stall, "buffer_samples": buffer, "samples": got, "overflow_errors": errors}
+
+
+def writer_underflows(samples: int = 1000, stall: float = 0.0, buffer: int = 100) -> dict:
+    """-111 errors of a 1 kHz analog-writer client shaped like Quanser's task-write example
+    (started empty, then one sample per ``task_write``, which blocks while the buffer is full),
+    and with ``stall`` s without writing once halfway (longer than the buffer lasts: underflow)."""
+    volts = np.zeros(2)
+    errors = written = 0
+    with _Card(timing="realtime") as card:
+        task = card.task_create_analog_writer(buffer, CH, 2)
+        card.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, samples)
+        try:
+            while written < samples:
+                volts[:] = 0.5 * np.sin(written / 100.0)
+                written += card.task_write_analog(task, 1, volts)
+                if stall and written == samples // 2:
+                    time.sleep(stall)
+            card.task_flush(task)
+        except HILError as e:
+            if e.error_code != -111:
+                raise
+            errors += 1
+    return {"samples": samples, "written": written, "stall_s": stall, "buffer_samples": buffer,
+            "underflow_errors": errors}
+
+
+def _thesis_loop(card, samples: int):
+    """The thesis's loop shape through the card: a 1 kHz reader, P on both joints, two outputs."""
+    counts = np.zeros(2, np.int32)
+    volts = np.zeros(2)
+    log = np.empty((samples, 2), np.int32)
+    task = card.task_create_encoder_reader(100, CH, 2)
+    card.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, samples)
+    k = 0
+    while card.task_read_encoder(task, 1, counts) > 0:
+        log[k] = counts
+        k += 1
+        volts[0] = 1e-2 * (-400 - counts[0])  # psi11 to about 115 deg, psi21 to about 56 deg
+        volts[1] = 1e-2 * (300 - counts[1])
+        card.write_analog(CH, 2, volts)
+    card.task_delete(task)
+    return log
+
+
+def lockstep(samples: int = 3000, repeats: int = 3, timing: str = "lockstep") -> dict:
+    """Real-time factor of the thesis loop through the board in ``timing`` (best of ``repeats``,
+    wall and the client thread's CPU time) and whether repeated runs log identical counts."""
+    logs, wall, cpu = [], [], []
+    for _ in range(repeats):
+        with _Card(timing=timing) as card:
+            w, c = time.perf_counter(), time.thread_time()
+            logs.append(_thesis_loop(card, samples))
+            wall.append(time.perf_counter() - w)
+            cpu.append(time.thread_time() - c)
+    identical = all(np.array_equal(logs[0], other) for other in logs[1:])
+    return {"timing": timing, "samples": samples, "repeats": repeats,
+            "real_time_factor_wall": round(samples / 1000.0 / min(wall), 1),
+            "real_time_factor_cpu": round(samples / 1000.0 / min(cpu), 1),
+            "us_per_sample_wall": round(min(wall) / samples * 1e6, 1),
+            "median_wall_factor": round(samples / 1000.0 / statistics.median(wall), 1),
+            "identical_runs": bool(identical), "moved_counts": logs[0][-1].tolist()}
