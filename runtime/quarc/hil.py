@@ -6,18 +6,24 @@ with the source of each code and marks what is assumed.
 """
 from __future__ import annotations
 
+import array
+import functools
 import math
 import operator
+import time
 import warnings
 import weakref
 
+import numpy as np
+
 from ..errors import FivebarError
 from . import buffers as B
-from .board import INFINITE, TIMINGS, BoardState, Task, check_open
+from .board import INFINITE, LOCK, TIMINGS, WAKE, BoardState, Task, check_open
 from .boards import BOARDS, board_names
 from .enumerations import BufferOverflowMode, DigitalState, IntegerProperty, StringProperty
 from .errors import ErrorCode as E
 from .errors import HILError
+from .plant import _user_stacklevel
 from .types import Version
 
 __all__ = ["HIL", "HILTakeoverWarning", "configure", "current_configuration", "ASSUMED_JOINT_LIMITS"]
@@ -29,9 +35,17 @@ _CONFIG = {"robot": None, "rig": {}, "timing": "auto", "amplifier_enable": None,
 #: prints no joint ranges (docs/hil.md).
 ASSUMED_JOINT_LIMITS = ((0.0, math.pi), (0.0, math.pi))
 _OPEN: dict = {}  # (type, identifier) -> BoardState
+#: The robots behind the cards: (type, identifier) -> [plant, encoder counters, wall time of close].
+#: A card closed and opened again finds its robot where it left it; ``configure`` sets up a new one.
+_ROBOTS: dict = {}
+#: Longest stretch of wall time integrated at a reopen (s): the robot, driven at 0 V since the
+#: close, has come to rest long before (friction).
+_REOPEN_SPAN = 10.0
 _SYSTEM_CLOCK_MAX_HZ = 10_000.0  # assumed limit of the emulated system clocks
 _WATCHDOG_RANGE = (1e-6, 1e4)    # s, assumed
-_EMULATOR_VERSION = (2, 0, 0, 0)
+_EMULATOR_VERSION = (2, 1, 0, 0)
+#: Release date and time of this emulator version, as integers YYYYMMDD and HHMMSS (assumed format).
+_EMULATOR_DATE, _EMULATOR_TIME = 20261216, 120000
 
 
 def configure(robot=None, timing: str = "auto", realtime=None, amplifier_enable=None, board=None,
@@ -78,8 +92,10 @@ def configure(robot=None, timing: str = "auto", realtime=None, amplifier_enable=
             raise ValueError(f"joint_limits must be ((lo, hi), (lo, hi)) in rad with lo < hi, 'description' or None; "
                              f"got {joint_limits!r}")
         joint_limits = tuple(tuple(p) for p in lim)
-    _CONFIG.update(robot=robot, timing=timing, rig=dict(rig_options), amplifier_enable=amplifier_enable, board=board,
-                   joint_limits=joint_limits)
+    with LOCK:
+        _CONFIG.update(robot=robot, timing=timing, rig=dict(rig_options), amplifier_enable=amplifier_enable,
+                       board=board, joint_limits=joint_limits)
+        _ROBOTS.clear()  # a new set-up: the next card opened gets a robot built from it
 
 
 def current_configuration() -> dict:
@@ -96,13 +112,41 @@ STATS = {"cards": 0, "stops": 0, "lag_s": 0.0}
 
 def _release(board: BoardState) -> None:
     """Finalizer of a HIL object: free its board (a card dropped without close())."""
-    if board.open:
-        STATS["cards"] += 1
-        STATS["stops"] += board.plant.stops
-        STATS["lag_s"] += board.lag
-    board.close()
-    if _OPEN.get(board.key) is board:
-        del _OPEN[board.key]
+    with LOCK:
+        if board.open:
+            STATS["cards"] += 1
+            STATS["stops"] += board.plant.stops - board.stops_at_open
+            STATS["lag_s"] += board.lag
+        board.close()
+        if _OPEN.get(board.key) is board:
+            del _OPEN[board.key]
+        kept = _ROBOTS.get(board.key)
+        if kept is not None and kept[0] is board.plant:
+            kept[2] = time.monotonic()
+
+
+def _robot_for(key):
+    """The plant and encoder counters of card ``key``: the ones it left at its last close, else new."""
+    kept = _ROBOTS.get(key)
+    if kept is None:
+        kept = _ROBOTS[key] = [_make_plant(), None, None]
+        return kept[0], None
+    plant, counters, closed = kept
+    if closed is not None and _CONFIG["timing"] != "lockstep":
+        # The robot went on under 0 V while the card was closed (lockstep: no wall time counts).
+        span = min(time.monotonic() - closed, _REOPEN_SPAN)
+        plant.advance(math.floor(span * plant.fs) / plant.fs)
+    kept[2] = None
+    return plant, counters
+
+
+def _locked(fn):
+    """The method under the emulator's lock (one HIL call at a time; the plant clock waits)."""
+    @functools.wraps(fn)
+    def call(*args, **kwargs):
+        with LOCK:
+            return fn(*args, **kwargs)
+    return call
 
 
 # kind -> (number of channels of the spec, NOT_SUPPORTED, TOO_MANY, INVALID, MISSING channels, MISSING buffer)
@@ -155,6 +199,96 @@ def _describe(channels) -> str:
     return f"{channels[0]}-{channels[-1]}" if len(channels) > 2 else ", ".join(map(str, channels))
 
 
+# --- the lean path of the two calls a 1 kHz controller makes per sample -------------------
+# (task_read_encoder of one sample, write_analog): the same checks as the general path for
+# the buffers such controllers pass (contiguous NumPy arrays and array.array); anything
+# else, and every error, goes the general way, which says what is wrong.
+
+_CHANNELS_SEEN: dict = {}  # (card type, kind, n, format, channel bytes) -> validated channel list
+_INT4 = frozenset("iIlL")
+_isfinite = math.isfinite
+
+
+def _raw(buf):
+    """(format, bytes) of a contiguous NumPy array or array.array, else None."""
+    t = type(buf)
+    if t is np.ndarray:
+        return (buf.dtype.str, buf.tobytes()) if buf.flags.c_contiguous and buf.ndim == 1 else None
+    if t is array.array:
+        return buf.typecode, buf.tobytes()
+    return None
+
+
+def _seen_channels(hil, board, channels, n, kind):
+    """The validated channels of a buffer validated before (its format and bytes unchanged)."""
+    raw = _raw(channels)
+    if raw is None:
+        return None
+    key = (board.spec.type, kind, n) + raw
+    chs = _CHANNELS_SEEN.get(key)
+    if chs is None:
+        chs = hil._chans(board, channels, n, kind, "channels")  # raises for a bad one
+        if len(_CHANNELS_SEEN) > 256:
+            _CHANNELS_SEEN.clear()
+        _CHANNELS_SEEN[key] = chs
+    return chs
+
+
+def _floats(buf, n):
+    """``n`` finite float64 values of a contiguous float64 buffer, else None."""
+    t = type(buf)
+    if t is np.ndarray:
+        if buf.dtype.char != "d" or not buf.flags.c_contiguous or buf.ndim != 1 or buf.shape[0] < n:
+            return None
+        values = buf[:n].tolist()
+    elif t is array.array:
+        if buf.typecode != "d" or len(buf) < n:
+            return None
+        values = buf.tolist()[:n]
+    else:
+        return None
+    for v in values:
+        if not _isfinite(v):
+            return None
+    return values
+
+
+def _one_encoder_sample(task, buffer):
+    """One sample of a running lockstep encoder reader into ``buffer``; None: the general path decides."""
+    board = task.board
+    if (task.deleted or not task.running or task.overflowed or task.writer or not board.open
+            or board.plant.pending or not board.lockstep_now()):
+        return None
+    width = task.width[1]
+    t = type(buffer)
+    if not width or task.width[0] or task.width[2] or task.width[3]:
+        return None
+    if t is np.ndarray:
+        if (buffer.dtype.char not in _INT4 or buffer.dtype.itemsize != 4 or not buffer.flags.c_contiguous
+                or not buffer.flags.writeable or buffer.ndim != 1 or buffer.shape[0] < width):
+            return None
+    elif t is array.array:
+        if buffer.typecode not in _INT4 or buffer.itemsize != 4 or len(buffer) < width:
+            return None
+    else:
+        return None
+    buf = task.buffer
+    if not buf:
+        if task.finished():
+            return None
+        board.next_sample(task)
+        if not buf:
+            return None
+    counts = buf.popleft()[1]
+    if t is np.ndarray:
+        buffer[:width] = counts if buffer.dtype.kind == "i" else [v & 0xFFFF_FFFF for v in counts]
+    else:
+        unsigned = buffer.typecode in "IL"
+        for i, v in enumerate(counts):
+            buffer[i] = v & 0xFFFF_FFFF if unsigned else v
+    return 1
+
+
 class HIL:
     """An emulated Quanser card behind the ``quanser.hardware.HIL`` interface.
 
@@ -192,13 +326,16 @@ class HIL:
             # (a notebook cell re-run, a script that never closed its card); the other object
             # becomes invalid, as after close().
             warnings.warn(f"the emulated {spec.product} \"0\" was still open in another HIL object; "
-                          f"that object is closed now", HILTakeoverWarning, stacklevel=3)
+                          f"that object is closed now", HILTakeoverWarning, stacklevel=_user_stacklevel())
             _release(previous)
+        key = (spec.type, card_identifier)
         try:
-            plant = _make_plant()
+            plant, counters = _robot_for(key)
         except (FivebarError, ValueError, TypeError) as exc:  # the emulator's configuration, not the client
             raise HILError(-E.UNABLE_TO_OPEN_DRIVER, f"{type(exc).__name__}: {exc} (see quarc.configure)") from None
-        board = BoardState(spec, card_identifier, plant, _CONFIG["timing"], _CONFIG["amplifier_enable"])
+        board = BoardState(spec, card_identifier, plant, _CONFIG["timing"], _CONFIG["amplifier_enable"], counters)
+        board.stops_at_open = plant.stops
+        _ROBOTS[key][1] = (board.enc_offset, board.enc_mode)
         if board.amplifier_enable is not None and board.amplifier_enable >= spec.digital:
             board.amplifier_enable = None
         _OPEN[board.key] = board
@@ -559,6 +696,12 @@ class HIL:
             IntegerProperty.SUBVENDOR_ID: 0, IntegerProperty.SUBPRODUCT_ID: 0,
             IntegerProperty.MAJOR_VERSION: _EMULATOR_VERSION[0], IntegerProperty.MINOR_VERSION: _EMULATOR_VERSION[1],
             IntegerProperty.BUILD: _EMULATOR_VERSION[3], IntegerProperty.REVISION: _EMULATOR_VERSION[2],
+            IntegerProperty.DATE: _EMULATOR_DATE, IntegerProperty.TIME: _EMULATOR_TIME,
+            # The emulated card's firmware is the emulator (assumed: same numbers as the driver's).
+            IntegerProperty.FIRMWARE_MAJOR_VERSION: _EMULATOR_VERSION[0],
+            IntegerProperty.FIRMWARE_MINOR_VERSION: _EMULATOR_VERSION[1],
+            IntegerProperty.FIRMWARE_BUILD: _EMULATOR_VERSION[3], IntegerProperty.FIRMWARE_REVISION: _EMULATOR_VERSION[2],
+            IntegerProperty.FIRMWARE_DATE: _EMULATOR_DATE, IntegerProperty.FIRMWARE_TIME: _EMULATOR_TIME,
             IntegerProperty.NUMBER_OF_ANALOG_INPUTS: spec.analog_inputs,
             IntegerProperty.NUMBER_OF_ENCODER_INPUTS: spec.encoders,
             IntegerProperty.NUMBER_OF_DIGITAL_INPUTS: spec.digital,
@@ -723,6 +866,15 @@ class HIL:
     # === immediate writes ==============================================================
 
     def write_analog(self, channels, num_channels, buffer):
+        board = self._board
+        if board is not None and board.open and type(num_channels) is int and num_channels > 0:
+            chs = _seen_channels(self, board, channels, num_channels, "analog output")
+            values = None if chs is None else _floats(buffer, num_channels)
+            if values is not None:
+                board.sync()
+                if not board.wd_expired:
+                    board.write_analog(chs, values)
+                return
         board = self._card()
         chs = self._chans(board, channels, num_channels, "analog output", "channels")
         if chs:
@@ -961,11 +1113,12 @@ class HIL:
                 if other is not task and other.running and other.clock == clock and not other.finished():
                     raise HILError(-E.HARDWARE_CLOCK_IN_USE, f"hardware clock {clock} already times another task")
         task.clock, task.period, task.total = clock, 1.0 / frequency, num_samples
-        task.t0, task.k, task.accepted = board.plant.t, 0, 0
+        board.sync()
+        task.k, task.accepted = 0, 0
         task.buffer.clear()
         task.overflowed = False
         task.running = True
-        board.sync()
+        task.t0 = board.task_origin()
 
     def task_flush(self, task):
         task = self._task(task)
@@ -1056,6 +1209,10 @@ class HIL:
 
     def task_read_encoder(self, task, num_samples, buffer) -> int:
         """Read ``num_samples`` samples, sample-major; blocks; fewer (down to 0) once the task is done."""
+        if type(num_samples) is int and num_samples == 1 and type(task) is Task:
+            got = _one_encoder_sample(task, buffer)
+            if got is not None:
+                return got
         return self._task_read_one(task, num_samples, buffer, 1, "encoder")
 
     def task_read_digital(self, task, num_samples, buffer) -> int:
@@ -1210,7 +1367,9 @@ class HIL:
 
 
 def _make_plant():
-    """A fresh emulated rig (and its stops) for a card being opened."""
+    """A fresh emulated rig for a card being opened; the card's joint ranges are the rig's stops."""
+    import numpy as np
+
     from ..rig import Rig
     from ..robot import Robot
     from .plant import Plant
@@ -1220,8 +1379,18 @@ def _make_plant():
     limits = _CONFIG["joint_limits"]
     if limits == "description":
         limits = getattr(robot.parameters, "joint_limits", None) or ASSUMED_JOINT_LIMITS
-    return Plant(rig, limits)
+    rig.joint_limits = None if limits is None else np.array(limits, dtype=float).reshape(2, 2)
+    if limits is not None and np.any((rig.q < rig.joint_limits[:, 0]) | (rig.q > rig.joint_limits[:, 1])):
+        raise ValueError(f"the rig's start pose {rig.q.tolist()} rad lies outside the joint ranges "
+                         f"{rig.joint_limits.tolist()} rad")
+    return Plant(rig)
 
 
 # Named so that BufferOverflowMode is importable from here, as from Quanser's hil module.
 _ = BufferOverflowMode
+
+for _name, _fn in list(vars(HIL).items()):
+    if not _name.startswith("_") and callable(_fn) and not isinstance(_fn, (staticmethod, type)):
+        setattr(HIL, _name, _locked(_fn))
+HIL.close_all = staticmethod(_locked(HIL.close_all))
+del _name, _fn
