@@ -170,6 +170,21 @@ def forward_dynamics_batch():
 
 
 @benchmark
+def regressor_batch():
+    """ns/state of Robot.regressor (the base regressor, generated C) on 10^5 workspace states (best of 7)."""
+    rng = np.random.default_rng(0)
+    n = 100_000
+    robot = Robot.default(backend="c")
+    q = robot.inverse_kinematics(np.column_stack([rng.uniform(0.0, 0.08, n), rng.uniform(0.12, 0.20, n)]))
+    qd, qdd = rng.normal(size=q.shape), 10 * rng.normal(size=q.shape)
+    robot.regressor(q, qd, qdd)
+    seconds = _best_of(lambda: robot.regressor(q, qd, qdd), 7)
+    result = {"states": n, "c_ns_per_state": round(seconds / n * 1e9, 1), "target_c_ns_per_state": 100}
+    result["ok"] = result["c_ns_per_state"] <= 100
+    return result
+
+
+@benchmark
 def single_call():
     """us per single-state Robot.forward_dynamics call from Python (inputs validated), C backend."""
     import timeit

@@ -34,6 +34,7 @@ from .functions import extended_parameters, model_functions
 from .kinematics import STATUS
 from .matlab import matlab_files
 from .outputs import write_or_check
+from .regressor_codegen import regressor_files
 
 PREFIX = "fivebar"
 
@@ -105,6 +106,8 @@ def generate(quiet: bool = False) -> dict[str, str]:
                              default_source=f"robots/{default_description_path().name}")
         out.update(matlab_files(compiled + _extension_function(variant), variant, matlab_common, render, params,
                                 DEFAULT_SINGULAR_TOL))
+        _progress(quiet, start, f"the {variant} identification model ({variant}_regressor.*)")
+        out.update(regressor_files(variant, common, params, DEFAULT_SINGULAR_TOL))
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
                                extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",

@@ -369,3 +369,40 @@ class Robot:
         qd = _states(qd, 2, "qd", "active rates in rad/s")
         M = self.reduced_inertia(q)
         return 0.5 * np.einsum("...i,...ij,...j->...", qd, M, qd)
+
+    # --- identification (generated/<variant>_regressor.*, fivebar.runtime.identification) ---
+
+    def _identification(self):
+        from .identification.model import identification_model
+        model = identification_model(self.model, self.backend)
+        if getattr(self, "_id_pk", None) is None:
+            self._id_pk = model.extended(self.parameters.vector(PARAMETER_ORDER))
+        return model
+
+    @property
+    def base_parameter_names(self) -> tuple[str, ...]:
+        """Names of the base parameters this robot's motion depends on (fewer without gravity)."""
+        model = self._identification()
+        return tuple(b.name for b in model.base[model.columns(self.gravity)])
+
+    def base_parameter_info(self):
+        """Per base parameter: name, unit and its expression in standard parameters and in the
+        description's quantities (a BaseParameterInfo each, in the order of base_parameter_names)."""
+        model = self._identification()
+        return tuple(model.base[model.columns(self.gravity)])
+
+    def base_parameters(self) -> np.ndarray:
+        """(nb,) the base parameters of this robot's description (SI, see base_parameter_info)."""
+        model = self._identification()
+        return model.base_values(self._id_pk)[model.columns(self.gravity)]
+
+    def regressor(self, q, qd, qdd) -> np.ndarray:
+        """(..., 2) q (rad), qd (rad/s), qdd (rad/s^2) -> (..., 2, nb) base regressor Y with
+        Y @ base_parameters() = M q'' + C q' + G (N m), eq 5.72."""
+        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
+        qd = _states(qd, 2, "qd", "active rates [dpsi11, dpsi21] in rad/s")
+        qdd = _states(qdd, 2, "qdd", "active accelerations [ddpsi11, ddpsi21] in rad/s^2")
+        model = self._identification()
+        out, status = model.regressor(q, qd, qdd, self._id_pk, float(self.assembly), self.singular_tol)
+        out = self._checked(out, status, q)
+        return out[..., model.columns(self.gravity)]
