@@ -1,0 +1,218 @@
+"""Identification from a raw log: filtering, the weighted and bounded least squares, uncertainty.
+
+The identification model per joint i (eq 5.72 plus the drive and the joint friction):
+
+    N V_i / K_tt = Y_i(q, q', q'') beta + N^2 J_m q''_i + b_i q'_i + tau_c,i sign(q'_i)
+
+with N and K_tt from the description (the drive's torque constant), beta the base
+parameters (derive/regressor.py). The reflected rotor inertia N^2 J_m has the same column
+as zz_i2R (both multiply q''_i only): what the data determine is their sum per joint,
+``zz12R+rotor`` and ``zz22R+rotor``; J_m alone needs the link's share from elsewhere
+(:func:`to_description` takes it from the description closest to the nominal one).
+
+Steps:
+
+1. q from the counts (sidecar: calibration pose, counts per revolution); the drive torque
+   from the volts. The volts of sample k act over [t_k, t_k+1); the central differences
+   at t_k see the hat-weighted mean of the motion, so the torque there is (u_k-1 + u_k)/2.
+2. q filtered zero-phase (Butterworth, ``cutoff`` Hz, forward and backward), q' and q''
+   by central differences of the filtered q.
+3. The regressor W and the torque filtered by the same zero-phase filter (parallel
+   filtering keeps W beta = tau where it held before), then decimated.
+4. Rows kept: both joints moving (|q'| above ``min_rate`` over the filter's reach -- the
+   Coulomb sign is known and no joint sticks), away from the ends; the last ``holdout``
+   of the log is not used in the fit but predicted (hold-out RMS).
+5. Ordinary least squares gives the residual per joint; rows weighted by its inverse;
+   the bounded least squares (scipy lsq_linear) keeps the physical ones physical:
+   zz12R+rotor, zz13R, zz22R+rotor, mx13R, mx12R, mx22R, ir13, ir23 >= 0 (each is a sum of
+   masses times squares or of first moments of links whose centre of mass lies on them)
+   and friction >= 0; zz23R = I23 + m23 c23 (c23 - a23) and the cross moments may have
+   either sign.
+6. Standard deviations from sigma^2 (A^T A)^-1 of the weighted problem, sigma^2 from the
+   residual, inflated by the residuals' correlation time (effective number of samples).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import FivebarError
+from .excitation import identification_columns
+from .experiment import ExperimentLog, LogError
+
+__all__ = ["Identified", "identify", "IdentificationError", "NONNEGATIVE", "parameter_names"]
+
+#: Parameters bounded below by zero in the fit (see step 5).
+NONNEGATIVE = ("zz12R+rotor", "zz13R", "zz22R+rotor", "mx13R", "mx12R", "mx22R", "ir13", "ir23",
+               "viscous_1", "viscous_2", "coulomb_1", "coulomb_2")
+
+
+class IdentificationError(FivebarError, ValueError):
+    """The data do not determine the parameters (too few usable rows, rank deficient, ...)."""
+
+
+@dataclass
+class Identified:
+    """The result of :func:`identify` (SI units; see ``units``)."""
+
+    names: tuple
+    values: np.ndarray
+    std: np.ndarray
+    units: tuple
+    condition_number: float
+    residual_rms: np.ndarray         # (2,) N m per joint, fit rows
+    holdout_rms: np.ndarray          # (2,) N m per joint, hold-out rows
+    torque_rms: np.ndarray           # (2,) N m per joint, measured torque on the fit rows
+    rows: int
+    holdout_rows: int
+    settings: dict = field(default_factory=dict)
+    series: dict = field(default_factory=dict)   # t, measured and predicted torque, fit mask (for the report)
+
+    def value(self, name: str) -> float:
+        return float(self.values[self.names.index(name)])
+
+    def sigma(self, name: str) -> float:
+        return float(self.std[self.names.index(name)])
+
+
+def parameter_names(robot) -> tuple:
+    base = list(robot.base_parameter_names)
+    for j, name in ((1, "zz12R"), (2, "zz22R")):
+        base[base.index(name)] = f"{name}+rotor"
+    return tuple(base) + ("viscous_1", "viscous_2", "coulomb_1", "coulomb_2")
+
+
+def _units(robot) -> tuple:
+    return tuple(b.unit for b in robot.base_parameter_info()) + ("N*m*s/rad",) * 2 + ("N*m",) * 2
+
+
+def _check_compatible(log: ExperimentLog, robot) -> None:
+    P = robot.parameters
+    meta = log.meta
+    cpr = meta["counts_per_rev"]
+    if isinstance(cpr, bool) or not isinstance(cpr, (int, float)) or int(cpr) != cpr or cpr < 1:
+        raise LogError(f"the log's counts_per_rev must be a positive whole number, got {cpr!r}")
+    if int(cpr) != int(P.counts_per_rev):
+        raise LogError(f"the log was recorded at {int(cpr)} counts per revolution ({meta.get('board')} board), the "
+                       f"description {P.source_path or P.name} says {P.counts_per_rev}: identify with the description "
+                       "of the robot the log comes from (--robot)")
+    pose = meta["calibration_pose_rad"]
+    if not (isinstance(pose, list) and len(pose) == 2 and all(isinstance(v, (int, float)) and math.isfinite(v)
+                                                               for v in pose)):
+        raise LogError(f"the log's calibration_pose_rad must be two finite angles in rad, got {pose!r}")
+
+
+def _effective_fraction(r: np.ndarray) -> float:
+    """n_eff / n of a residual series from its autocorrelation (summed while above 0.05)."""
+    r = r - r.mean()
+    var = float(r @ r)
+    if var == 0:
+        return 1.0
+    total = 1.0
+    for lag in range(1, min(200, len(r) // 4)):
+        rho = float(r[:-lag] @ r[lag:]) / var
+        if rho < 0.05:
+            break
+        total += 2 * rho
+    return 1.0 / total
+
+
+def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 0.05, holdout: float = 0.2,
+             decimate: int | None = None, bounded: bool = True) -> Identified:
+    """Identify the base parameters, the grouped rotor inertias and the friction from ``log``.
+
+    ``robot``: the description of the robot the log comes from (geometry, drive, encoder
+    resolution; its inertial parameters are not used). ``cutoff`` Hz of the zero-phase
+    filters; ``min_rate`` rad/s below which a joint counts as not moving; ``holdout`` the
+    fraction of the log (at its end) kept out of the fit.
+    """
+    from scipy.ndimage import minimum_filter1d
+    from scipy.optimize import lsq_linear
+    from scipy.signal import butter, sosfiltfilt
+
+    _check_compatible(log, robot)
+    if not (0.0 <= holdout < 0.9):
+        raise ValueError(f"holdout must be in [0, 0.9), got {holdout!r}")
+    P = robot.parameters
+    fs = float(log.meta["sample_rate_hz"])
+    if not (0 < cutoff < fs / 4):
+        raise ValueError(f"cutoff must be in (0, {fs / 4:g}) Hz (a quarter of the sample rate), got {cutoff!r}")
+    cpr = int(log.meta["counts_per_rev"])
+    q_cal = np.asarray(log.meta["calibration_pose_rad"], float)
+    q_raw = q_cal + log.counts * (2 * np.pi / cpr)
+    u = P.gear_ratio * log.volts / P.torque_to_voltage  # joint-side drive torque over [t_k, t_k+1)
+    tau = u.copy()
+    tau[1:] = 0.5 * (u[1:] + u[:-1])
+    sos = butter(4, cutoff, fs=fs, output="sos")
+    q = sosfiltfilt(sos, q_raw, axis=0)
+    h = 1.0 / fs
+    qd = np.gradient(q, h, axis=0)
+    qdd = np.gradient(qd, h, axis=0)
+    try:
+        W = identification_columns(robot, q, qd, qdd)
+    except FivebarError as exc:
+        raise IdentificationError(f"the filtered motion leaves the model's domain ({exc}); is the log from this "
+                                  "robot (--robot) and its calibration pose right?") from None
+    Wf = sosfiltfilt(sos, W, axis=0)
+    tf = sosfiltfilt(sos, tau, axis=0)
+    # Rows: both joints moving over the filter's reach, clear of the ends.
+    reach = int(math.ceil(fs / cutoff))
+    moving = np.all(np.abs(qd) > min_rate, axis=1)
+    moving = minimum_filter1d(moving.astype(np.uint8), size=2 * reach + 1).astype(bool)
+    moving[:reach] = moving[-reach:] = False
+    D = decimate or max(1, int(fs / (4 * cutoff)))
+    idx = np.arange(0, len(q), D)
+    n_fit_end = int(round(len(q) * (1 - holdout)))
+    fit_rows = idx[(idx < n_fit_end - reach) & moving[idx]]
+    hold_rows = idx[(idx >= n_fit_end) & moving[idx]]
+    names = parameter_names(robot)
+    npar = len(names)
+    if len(fit_rows) < 5 * npar:
+        raise IdentificationError(f"only {len(fit_rows)} usable samples in the fit segment (both joints moving faster "
+                                  f"than {min_rate:g} rad/s); at least {5 * npar} are needed for {npar} parameters -- "
+                                  "excite longer or faster (fivebar excite)")
+    A = Wf[fit_rows]            # (m, 2, p)
+    b = tf[fit_rows]            # (m, 2)
+    # Step 5: OLS residuals per joint -> weights.
+    A2, b2 = A.reshape(-1, npar), b.reshape(-1)
+    norms = np.linalg.norm(A2, axis=0)
+    if np.any(norms == 0):
+        raise IdentificationError(f"the data do not excite {', '.join(n for n, v in zip(names, norms) if v == 0)}")
+    x_ols, *_ = np.linalg.lstsq(A2 / norms, b2, rcond=None)
+    x_ols /= norms
+    r = b - np.einsum("mjp,p->mj", A, x_ols)
+    sig = np.sqrt(np.mean(r**2, axis=0))
+    sig = np.where(sig > 0, sig, max(float(sig.max()), 1e-12))
+    Aw = (A / sig[None, :, None]).reshape(-1, npar)
+    bw = (b / sig[None, :]).reshape(-1)
+    normw = np.linalg.norm(Aw, axis=0)
+    s = np.linalg.svd(Aw / normw, compute_uv=False)
+    cond = float(s[0] / s[-1]) if s[-1] > 0 else math.inf
+    if not math.isfinite(cond) or cond > 1e8:
+        raise IdentificationError(f"the regressor is rank deficient on these data (condition number {cond:.3g}): "
+                                  "the excitation does not separate the parameters")
+    lo = np.array([0.0 if (bounded and n in NONNEGATIVE) else -np.inf for n in names])
+    res = lsq_linear(Aw / normw, bw, bounds=(lo * normw, np.full(npar, np.inf)), method="bvls", lsmr_tol="auto")
+    x = res.x / normw
+    rw = bw - Aw @ x
+    dof = max(len(bw) - npar, 1)
+    sigma2 = float(rw @ rw) / dof
+    frac = min(_effective_fraction(rw[0::2]), _effective_fraction(rw[1::2]))
+    cov = sigma2 / frac * np.linalg.inv((Aw / normw).T @ (Aw / normw)) / np.outer(normw, normw)
+    std = np.sqrt(np.diag(cov))
+    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(std)):
+        raise IdentificationError("the least squares gave a non-finite result (the data are degenerate)")
+    pred = np.einsum("njp,p->nj", Wf, x)
+    rfit = tf[fit_rows] - pred[fit_rows]
+    rhold = tf[hold_rows] - pred[hold_rows] if len(hold_rows) else np.full((1, 2), np.nan)
+    settings = {"cutoff_hz": cutoff, "filter": "Butterworth order 4, zero-phase (sosfiltfilt)",
+                "differentiation": "central differences of the filtered encoder angles",
+                "decimation": D, "min_rate_rad_s": min_rate, "holdout_fraction": holdout,
+                "weights_per_joint_nm": sig.tolist(), "bounded": bounded,
+                "effective_sample_fraction": frac, "drive": "tau = gear_ratio * volts / torque_to_voltage"}
+    series = {"t": log.t, "measured": tf, "predicted": pred, "fit_rows": fit_rows, "holdout_rows": hold_rows}
+    return Identified(names, x, std, _units(robot), cond, np.sqrt(np.mean(rfit**2, axis=0)),
+                      np.sqrt(np.mean(rhold**2, axis=0)), np.sqrt(np.mean(tf[fit_rows]**2, axis=0)),
+                      len(fit_rows), len(hold_rows), settings, series)
