@@ -373,7 +373,8 @@ def test_optional_module_missing_a_dependency(capsys, monkeypatch, tmp_path):
 
 
 def test_the_default_registry_names_the_hil_and_drawing_modules():
-    assert cli.SUBCOMMAND_MODULES == ("fivebar.runtime.quarc.cli", "fivebar.runtime.drawing.cli")
+    assert cli.SUBCOMMAND_MODULES == ("fivebar.runtime.quarc.cli", "fivebar.runtime.drawing.cli",
+                                      "fivebar.runtime.identification.cli")
 
 
 # --- the real process: exit status and no traceback ---------------------------------------------
