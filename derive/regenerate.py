@@ -31,6 +31,7 @@ from .baseline import BASELINE_COMMIT, BEFORE_STAGING
 from .codegen import compile_module, extended_data, function_data, render
 from .dynamics import VARIANTS
 from .functions import extended_parameters, model_functions
+from .fullcoord_files import fullcoord_files
 from .kinematics import STATUS
 from .matlab import matlab_files
 from .outputs import write_or_check
@@ -105,6 +106,12 @@ def generate(quiet: bool = False) -> dict[str, str]:
                              default_source=f"robots/{default_description_path().name}")
         out.update(matlab_files(compiled + _extension_function(variant), variant, matlab_common, render, params,
                                 DEFAULT_SINGULAR_TOL))
+        # The full-coordinate constrained model (the crossing of the parallel singularity, issue 18).
+        _progress(quiet, start, f"full-coordinate model {variant}_fullcoord.*")
+        full_files, full_rows = fullcoord_files(variant, common, render, len(PARAMETER_ORDER), DEFAULT_SINGULAR_TOL,
+                                                params.assembly)
+        out.update(full_files)
+        rows += full_rows
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
                                extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",

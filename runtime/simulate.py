@@ -34,7 +34,7 @@ import numpy as np
 from .errors import STATUS_ERRORS, FivebarError, NonFiniteError
 
 __all__ = ["Trajectory", "SimulationError", "StepRejectedError", "rk4", "integrate", "ENERGY_ATOL", "ENERGY_RTOL",
-           "RUN_STATUS"]
+           "RUN_STATUS", "simulate_full"]
 
 #: Step guard tolerances (J, and relative to the energy turned over in the step).
 ENERGY_ATOL = 1e-12
@@ -380,3 +380,10 @@ def _c_engine(robot):
         return None
     from .engine import c_loop_engine
     return c_loop_engine(robot)
+
+
+def simulate_full(robot, *args, **kwargs):
+    """The full-coordinate simulation, which passes through the parallel singularity (and
+    reports the assembly-mode changes and its certificates): see fivebar.runtime.fullcoord."""
+    from .fullcoord import simulate_full as full
+    return full(robot, *args, **kwargs)

@@ -154,8 +154,10 @@ def test_generated_files_are_complete_and_stamped():
         names = list(_functions(variant)) + ["default_parameters", "pid_step", "computed_torque"]
         expected |= {f"{variant}_{n}.m" for n in names}
     present = {p.name for p in MATLAB_DIR.glob("*.m")}
-    # Beside them only the parameter extension the kernels may call.
-    assert expected <= present and present - expected <= {f"{v}_extended_parameters.m" for v in VARIANTS}
+    # Beside them only the parameter extension the kernels may call, and the full-coordinate
+    # model's files (tests/test_fullcoord_codegen.py checks those).
+    extra = {n for n in present - expected if not any(n.startswith(f"{v}_fullcoord_") for v in VARIANTS)}
+    assert expected <= present and extra <= {f"{v}_extended_parameters.m" for v in VARIANTS}
     for name in sorted(expected):
         text = (MATLAB_DIR / name).read_text(encoding="utf-8")
         fn = name[:-2]
