@@ -265,6 +265,13 @@ def pydy_peer():
     return result
 
 
+@benchmark
+def crossing():
+    """The full-coordinate loop through the parallel singularity, 3 s at 0.1 ms (bench/crossing.py) [>= 100x]."""
+    from crossing import bench_crossing
+    return bench_crossing()
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("out/bench/results.json"))

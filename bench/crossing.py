@@ -1,0 +1,175 @@
+"""The full-coordinate simulation (issue 18): speed, and the record behind docs/singularity.md.
+
+    python bench/crossing.py                       # the speed benchmark alone, JSON to stdout
+    python bench/crossing.py --record docs/singularity.json [--figure docs/singularity_crossing.png]
+
+:func:`bench_crossing` (registered in bench/run.py as ``crossing``): the free five-bar under
+gravity from (120, 60) deg at (1, -0.5) rad/s -- it crosses the parallel singularity and
+changes assembly mode again and again -- in the generated C loop, 3 s at 0.1 ms steps, one
+run and a batch of 64 [>= 100x real time], beside the NumPy reference.
+
+``--record`` writes what docs/singularity.md quotes (``make singularity-doc``): the
+certificates of the issue's case (0.3 s), the energy drift against the step, the instant
+of the mode change, the agreement with Pinocchio (when installed), the crossing planner's
+plans (feasible and refused) checked in the simulator; ``--figure`` the crossing drawn.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+TARGET_REAL_TIME = 100.0
+Q0_DEG = (120.0, 60.0)
+QD0 = (1.0, -0.5)
+GRAVITY = (0.0, -9.81)
+
+
+def _best_of(fn, repeat: int) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def bench_crossing() -> dict:
+    """Real-time factor of the generated full-coordinate loop (3 s at 0.1 ms), one run and 64."""
+    from fivebar.runtime import Robot
+    from fivebar.runtime.fullcoord import simulate_full
+
+    robot = Robot.default(backend="c", gravity=GRAVITY)
+    q0 = np.radians(Q0_DEG)
+    duration, dt = 3.0, 1e-4
+    steps = int(round(duration / dt))
+    result = {"duration_s": duration, "step_ms": dt * 1e3, "target_real_time": TARGET_REAL_TIME}
+    first = simulate_full(robot, q0, QD0, dt=dt, steps=steps, log_every=10, engine="c")  # compiles once
+    result["mode_changes_in_run"] = int(len(first.mode_changes[0]))
+    result["certificates_3s"] = {k: float(v) for k, v in first.certificates.items()}
+    for batch in (1, 64):
+        starts = q0 + np.zeros((batch, 2)) + np.linspace(0.0, 0.05, batch)[:, None] * [1.0, -1.0]
+        wall = _best_of(lambda s=starts: simulate_full(robot, s if batch > 1 else q0, QD0, dt=dt, steps=steps,
+                                                       log_every=10, engine="c"), 3)
+        result[f"wall_s_{batch}"] = round(wall, 4)
+        result[f"real_time_per_run_{batch}"] = round(duration * batch / wall, 1)
+    short = 300
+    wall_np = _best_of(lambda: simulate_full(robot, q0, QD0, dt=dt, steps=short, log_every=10, engine="numpy"), 1)
+    result["numpy_reference_real_time"] = round(short * dt / wall_np, 3)
+    result["ok"] = result["real_time_per_run_1"] >= TARGET_REAL_TIME
+    return result
+
+
+def record(figure: Path | None = None) -> dict:
+    """Everything docs/singularity.md quotes, measured now."""
+    from fivebar.runtime import Robot
+    from fivebar.runtime.fullcoord import simulate_full
+
+    robot = Robot.default(backend="c", gravity=GRAVITY)
+    q0 = np.radians(Q0_DEG)
+    out = {"case": {"gravity_m_s2": list(GRAVITY), "q0_deg": list(Q0_DEG), "qd0_rad_s": list(QD0), "duration_s": 0.3}}
+    per_dt = []
+    for dt in (1e-4, 5e-5, 2.5e-5, 1e-5):
+        steps = int(round(0.3 / dt))
+        t = time.perf_counter()
+        run = simulate_full(robot, q0, QD0, dt=dt, steps=steps, log_every=max(1, steps // 3000), engine="c")
+        wall = time.perf_counter() - t
+        per_dt.append({"dt_s": dt, "wall_s": round(wall, 4), "mode_changes_s": [float(x) for x in run.mode_changes[0]],
+                       **{k: float(v) for k, v in run.certificates.items()}})
+        if dt == 1e-5:
+            case = run
+    out["per_step"] = per_dt
+    out["case"]["mode_change_s"] = float(case.mode_changes[0][0])
+    out["case"]["kinetic_max_J"] = float(np.max(case.kinetic))
+    out["case"]["rate_max_rad_s"] = float(np.max(np.abs(case.qtd)))
+    out["case"]["closure_force_max_N"] = float(np.max(np.abs(case.lam)))
+    out["pinocchio"] = _pinocchio_agreement(robot, case)
+    out["speed"] = bench_crossing()
+    out["planner"] = _planner_record(robot)
+    out["machine"] = {"cores": os.cpu_count(), "load_average": round(os.getloadavg()[0], 2),
+                      "python": platform.python_version(), "platform": platform.platform()}
+    if figure is not None:
+        _figure(robot, case, figure)
+        out["figure"] = figure.name
+    return out
+
+
+def _pinocchio_agreement(robot, case) -> dict:
+    """Pinocchio's constrained dynamics, integrated by DOP853, against the record's run."""
+    try:
+        import pinocchio as pin
+    except ImportError:
+        return {"skipped": "pinocchio not installed (pip install -e '.[peers]')"}
+    from scipy.integrate import solve_ivp
+    P = robot.parameters
+    model = pin.Model()
+    model.gravity.linear = np.array([P.gx, P.gy, 0.0])
+    ends = []
+    for base, a2, a3, m2, m3, c2, c3, I2, I3 in ((P.a11, P.a12, P.a13, P.m12, P.m13, P.a12g, P.a13g, P.I12, P.I13),
+                                                 (P.a21, P.a22, P.a23, P.m22, P.m23, P.a22g, P.a23g, P.I22, P.I23)):
+        j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([base, 0.0, 0.0])), "base")
+        model.appendBodyToJoint(j1, pin.Inertia(m2, np.array([c2, 0.0, 0.0]), np.diag([I2, I2, I2])), pin.SE3.Identity())
+        j2 = model.addJoint(j1, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([a2, 0.0, 0.0])), "elbow")
+        model.appendBodyToJoint(j2, pin.Inertia(m3, np.array([c3, 0.0, 0.0]), np.diag([I3, I3, I3])), pin.SE3.Identity())
+        ends.append((j2, pin.SE3(np.eye(3), np.array([a3, 0.0, 0.0]))))
+    data = model.createData()
+    cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, ends[0][0], ends[0][1], ends[1][0], ends[1][1],
+                                  pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    models, datas = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
+    models.append(cm)
+    datas.append(cm.createData())
+    pin.initConstraintDynamics(model, data, models, datas)
+    prox = pin.ProximalSettings(1e-14, 1e-12, 50)
+    order = [0, 2, 1, 3]
+
+    def rhs(t, y):
+        a = pin.constraintDynamics(model, data, y[:4][order], y[4:][order], np.zeros(4), models, datas, prox)
+        return np.concatenate([y[4:], np.asarray(a)[order]])
+
+    every = max(1, len(case.t) // 300)
+    sol = solve_ivp(rhs, (0.0, case.t[-1]), np.concatenate([case.qt[0], case.qtd[0]]), method="DOP853",
+                    rtol=1e-12, atol=1e-13, t_eval=case.t[::every])
+    return {"version": pin.__version__, "integrator": "scipy DOP853, rtol 1e-12, atol 1e-13",
+            "max_difference_rad": float(np.max(np.abs(sol.y[:4].T - case.qt[::every]))), "evaluations": int(sol.nfev)}
+
+
+def _planner_record(robot) -> dict:
+    try:
+        from fivebar.runtime.crossing import plan_crossing_record
+    except ImportError:
+        return {"skipped": "no planner"}
+    return plan_crossing_record(robot)
+
+
+def _figure(robot, case, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    from fivebar.runtime.crossing.figure import crossing_figure
+    fig = crossing_figure(robot, case)
+    fig.savefig(path, dpi=110)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--record", type=Path, help="write the docs record (JSON) here")
+    parser.add_argument("--figure", type=Path, help="and the crossing figure (PNG) here")
+    args = parser.parse_args(argv)
+    if args.record is None:
+        print(json.dumps(bench_crossing(), indent=2))
+        return 0
+    print("recording the crossing (about a minute) ...", file=sys.stderr, flush=True)
+    data = record(args.figure)
+    data["generated_by"] = "make singularity-doc (python bench/crossing.py --record ...): do not edit"
+    args.record.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    print(f"wrote {args.record}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
