@@ -140,19 +140,26 @@ def _pinocchio_agreement(robot, case) -> dict:
 
 
 def _planner_record(robot) -> dict:
-    try:
-        from fivebar.runtime.crossing import plan_crossing_record
-    except ImportError:
-        return {"skipped": "no planner"}
+    from fivebar.runtime.crossing import plan_crossing_record
     return plan_crossing_record(robot)
 
 
 def _figure(robot, case, path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
+    from fivebar.runtime import Robot
+    from fivebar.runtime.crossing import UnboundedTorqueError, check_crossing, plan_crossing, quintic
     from fivebar.runtime.crossing.figure import crossing_figure
-    fig = crossing_figure(robot, case)
-    fig.savefig(path, dpi=110)
+    from fivebar.runtime.crossing.record import issue_singular_configuration
+    horizontal = Robot.default(backend="c")
+    plan = plan_crossing(horizontal, issue_singular_configuration(robot), half_length=0.01)
+    try:
+        check_crossing(horizontal, plan.path, quintic(plan.duration))
+        refused = None
+    except UnboundedTorqueError as exc:
+        refused = exc
+    fig = crossing_figure(robot, case, plan, refused)
+    fig.savefig(path, dpi=100)
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,12 @@
+"""Crossing the parallel singularity on purpose (issue 18): the planner (:mod:`.planner`),
+its record for docs/singularity.md, and the figure (:mod:`.figure`)."""
+from .planner import (CrossingPath, CrossingPlanError, Plan, TimeLaw, UnboundedTorqueError, check_crossing,
+                      crossing_path, plan_crossing, quintic, singular_configuration)
+
+__all__ = ["CrossingPath", "CrossingPlanError", "Plan", "TimeLaw", "UnboundedTorqueError", "check_crossing",
+           "crossing_path", "plan_crossing", "quintic", "singular_configuration", "plan_crossing_record"]
+
+
+def plan_crossing_record(robot) -> dict:
+    from .record import planner_record
+    return planner_record(robot)
