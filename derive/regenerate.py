@@ -31,6 +31,7 @@ from .baseline import BASELINE_COMMIT, BEFORE_STAGING
 from .codegen import compile_module, extended_data, function_data, render
 from .dynamics import VARIANTS
 from .functions import extended_parameters, model_functions
+from .fullcoord_files import fullcoord_files
 from .kinematics import STATUS
 from .matlab import matlab_files
 from .outputs import write_or_check
@@ -108,6 +109,12 @@ def generate(quiet: bool = False) -> dict[str, str]:
                                 DEFAULT_SINGULAR_TOL))
         _progress(quiet, start, f"the {variant} identification model ({variant}_regressor.*)")
         out.update(regressor_files(variant, common, params, DEFAULT_SINGULAR_TOL))
+        # The full-coordinate constrained model (the crossing of the parallel singularity, issue 18).
+        _progress(quiet, start, f"full-coordinate model {variant}_fullcoord.*")
+        full_files, full_rows = fullcoord_files(variant, common, render, len(PARAMETER_ORDER), DEFAULT_SINGULAR_TOL,
+                                                params.assembly)
+        out.update(full_files)
+        rows += full_rows
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
                                extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",
