@@ -4,7 +4,8 @@
 
 Writes, per variant, ``<variant>_model.py`` (NumPy), ``<variant>_model.c`` and
 ``<variant>_model.h`` (C99), ``<variant>_loop.c`` (the closed loop), ``matlab/<variant>_<function>.m``
-(MATLAB/Octave, see derive/matlab.py); one ``opcount.md``; ``default_parameters.json`` (the default
+(MATLAB/Octave, see derive/matlab.py), ``js/<variant>_kinematics.js`` (the viewer's kinematics,
+see derive/javascript.py); one ``opcount.md``; ``default_parameters.json`` (the default
 description's parameter vector, stamped with the TOML's hash -- the model files do not
 depend on it) and ``MANIFEST.json`` (per file its SHA-256 and the hash of its inputs, for
 :func:`fivebar.runtime.provenance.verify_generated`). Output is deterministic and
@@ -32,6 +33,7 @@ from .codegen import compile_module, extended_data, function_data, render
 from .dynamics import VARIANTS
 from .functions import extended_parameters, model_functions
 from .kinematics import STATUS
+from .javascript import javascript_files
 from .matlab import matlab_files
 from .outputs import write_or_check
 
@@ -103,8 +105,11 @@ def generate(quiet: bool = False) -> dict[str, str]:
         _progress(quiet, start, f"printing matlab/{variant}_*.m")
         matlab_common = dict(common, default_parameters=[repr(v) for v in params.vector()],
                              default_source=f"robots/{default_description_path().name}")
-        out.update(matlab_files(compiled + _extension_function(variant), variant, matlab_common, render, params,
+        extension = _extension_function(variant)
+        out.update(matlab_files(compiled + extension, variant, matlab_common, render, params,
                                 DEFAULT_SINGULAR_TOL))
+        _progress(quiet, start, f"printing js/{variant}_kinematics.js")
+        out.update(javascript_files(compiled, extension, variant, common, render))
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
                                extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",
