@@ -110,6 +110,9 @@ def generate(quiet: bool = False) -> dict[str, str]:
                                 DEFAULT_SINGULAR_TOL))
         _progress(quiet, start, f"printing js/{variant}_kinematics.js")
         out.update(javascript_files(compiled, extension, variant, common, render))
+    # The viewer page's skeleton: `fivebar view` inlines a variant's kinematics and the data.
+    out["js/viewer.html"] = render("viewer.html.j2", lead=" ", variant="any (fivebar view inlines the robot's)",
+                                   title="fivebar viewer page", **common)
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
                                extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",

@@ -35,7 +35,7 @@ __all__ = ["main", "build_parser", "UsageError", "finite_float", "output_dir", "
            "available_models"]
 
 #: Modules that add subcommands when they are installed: each has register(subparsers, common_parser).
-SUBCOMMAND_MODULES = ("fivebar.runtime.quarc.cli", "fivebar.runtime.drawing.cli")
+SUBCOMMAND_MODULES = ("fivebar.runtime.quarc.cli", "fivebar.runtime.drawing.cli", "fivebar.runtime.viewer.cli")
 
 #: Largest |angle| (deg) and |coordinate| (mm) the fk/ik commands accept.
 MAX_ANGLE_DEG = 720.0

@@ -364,6 +364,12 @@ class Robot:
         from .linear import linearize
         return linearize(self, q, **options)
 
+    def view(self, runs=(), title: str | None = None):
+        """An interactive viewer page of this robot and ``runs`` (log paths or Trajectories):
+        ``.save("view.html")``, or displayed inline in Jupyter. See :mod:`fivebar.runtime.viewer`."""
+        from .viewer import view
+        return view(self, runs, title)
+
     def kinetic_energy(self, q, qd) -> np.ndarray:
         """(..., 2), (..., 2) -> (...,) kinetic energy 1/2 q'^T M q' (J)."""
         qd = _states(qd, 2, "qd", "active rates in rad/s")

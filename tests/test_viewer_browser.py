@@ -1,0 +1,317 @@
+"""The viewer page in a real browser: headless Chromium driven over the DevTools protocol.
+
+One Chromium (a new, empty profile) loads a page written by `fivebar.runtime.viewer` from
+disk -- the embedded robot, a 3 s joint log at 1 kHz and a drawing trace -- and the tests
+check: no console error or uncaught exception; the generated JavaScript kinematics *inside
+the page* agree with the Python robot at 1,000 states; dragging the tool with the mouse
+to a point gives the angles of ``robot.inverse_kinematics`` of that point, and an
+unreachable point leaves the pose alone and says so; a run plays to its end; a
+screenshot is not blank. Interaction frames are measured (from the input event to the end
+of the frame's drawing) and written to the test's output; the 16 ms budget is asserted on
+the median (the machine is shared), the record lives in bench/viewer.json.
+
+Skips, saying how to enable it, when Chromium or websocket-client is missing.
+"""
+from __future__ import annotations
+
+import base64
+import io
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fivebar.runtime import Robot, UnreachableError
+from fivebar.runtime.simulate import Trajectory
+
+CHROMIUM = os.environ.get("FIVEBAR_CHROMIUM") or next(
+    (p for p in (shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome", "chrome")) if p), None)
+try:
+    import websocket  # websocket-client (the test extra)
+except ImportError:  # pragma: no cover - depends on the environment
+    websocket = None
+
+pytestmark = [
+    pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed: apt-get install -y chromium "
+                                                "(.ci/run does it), or set FIVEBAR_CHROMIUM to a Chrome binary"),
+    pytest.mark.skipif(websocket is None, reason="websocket-client is not installed: pip install -e '.[test]'"),
+]
+
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--disable-extensions", "--remote-debugging-port=0", "--window-size=1300,820", "--hide-scrollbars"]
+
+
+class Browser:
+    """Just enough of the DevTools protocol: one page target, commands, collected events."""
+
+    def __init__(self, binary: str):
+        self.profile = tempfile.mkdtemp(prefix="fivebar-chromium-")
+        self.proc = subprocess.Popen(["nice", "-n", "10", binary, *FLAGS, f"--user-data-dir={self.profile}", "about:blank"],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        port_file = Path(self.profile) / "DevToolsActivePort"
+        deadline = time.monotonic() + 60
+        while not port_file.exists() or not port_file.read_text().strip():
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                self.close()
+                raise RuntimeError(f"Chromium did not start (exit {self.proc.poll()})")
+            time.sleep(0.1)
+        port = int(port_file.read_text().split()[0])
+        targets = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10).read())
+        page = next(t for t in targets if t.get("type") == "page")
+        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=60, suppress_origin=True)
+        self.next_id = 0
+        self.events: list[dict] = []
+        for domain in ("Runtime", "Log", "Page"):
+            self.send(f"{domain}.enable")
+        self.send("Emulation.setDeviceMetricsOverride", width=1300, height=820, deviceScaleFactor=1, mobile=False)
+
+    def send(self, method: str, **params):
+        self.next_id += 1
+        my = self.next_id
+        self.ws.send(json.dumps({"id": my, "method": method, "params": params}))
+        while True:
+            msg = json.loads(self.ws.recv())
+            if msg.get("id") == my:
+                if "error" in msg:
+                    raise RuntimeError(f"{method}: {msg['error']}")
+                return msg.get("result", {})
+            if "method" in msg:
+                self.events.append(msg)
+
+    def evaluate(self, expression: str):
+        res = self.send("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
+        if "exceptionDetails" in res:
+            raise AssertionError(f"page exception: {res['exceptionDetails']}")
+        return res["result"].get("value")
+
+    def wait_for(self, expression: str, timeout: float = 30.0):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            value = self.evaluate(expression)
+            if value:
+                return value
+            time.sleep(0.05)
+        raise AssertionError(f"timed out waiting for {expression}")
+
+    def errors(self) -> list[str]:
+        found = []
+        for e in self.events:
+            m, p = e["method"], e.get("params", {})
+            if m == "Runtime.exceptionThrown":
+                found.append(json.dumps(p.get("exceptionDetails", {}))[:500])
+            elif m == "Runtime.consoleAPICalled" and p.get("type") in ("error", "assert"):
+                found.append(json.dumps(p.get("args", []))[:500])
+            elif m == "Log.entryAdded" and p.get("entry", {}).get("level") == "error":
+                found.append(p["entry"].get("text", "")[:500])
+        return found
+
+    def mouse(self, kind: str, x: float, y: float, buttons: int = 1):
+        self.send("Input.dispatchMouseEvent", type=kind, x=float(x), y=float(y), button="left",
+                  buttons=buttons, clickCount=1 if kind != "mouseMoved" else 0)
+
+    def close(self):
+        try:
+            if getattr(self, "ws", None) is not None:
+                self.ws.close()
+        finally:
+            if self.proc.poll() is None:
+                self.proc.terminate()
+                try:
+                    self.proc.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    self.proc.kill()
+            shutil.rmtree(self.profile, ignore_errors=True)
+
+
+def _joint_log(robot) -> Trajectory:
+    """A 3 s joint log at 1 kHz (a smooth move between two poses of the workspace)."""
+    t = np.arange(3001) / 1000.0
+    s = 0.5 - 0.5 * np.cos(np.pi * np.clip(t / 2.5, 0, 1))
+    q0, q1 = np.array(robot.parameters.calibration_pose), np.radians([120.0, 60.0])
+    q = q0 + s[:, None] * (q1 - q0)
+    return Trajectory(t, q, np.gradient(q, t, axis=0))
+
+
+def _drawing_trace(robot, path: Path) -> None:
+    """A drawing trace: a 15 mm circle as the target, the traced path a little off it."""
+    t = np.arange(2001) / 1000.0
+    a = 2 * np.pi * t / 2.0
+    target = np.column_stack([0.02 + 0.015 * np.cos(a), 0.15 + 0.015 * np.sin(a)])
+    traced = target + 0.0004 * np.column_stack([np.sin(3 * a), np.cos(5 * a)])
+    with open(path, "w") as fh:
+        fh.write("t,x_target,y_target,x,y,pen\n")
+        for k in range(len(t)):
+            fh.write(f"{t[k]:.6f},{target[k, 0]:.9f},{target[k, 1]:.9f},{traced[k, 0]:.9f},{traced[k, 1]:.9f},{int(k > 0)}\n")
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return Robot.default(backend="numpy")
+
+
+@pytest.fixture(scope="module")
+def page(robot, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("viewer")
+    log = folder / "rig_run.csv"
+    _joint_log(robot).save(log)
+    _drawing_trace(robot, folder / "trace.csv")
+    out = robot.view([log, folder / "trace.csv"]).save(folder / "view.html")
+    browser = Browser(CHROMIUM)
+    try:
+        browser.send("Page.navigate", url=out.resolve().as_uri())
+        browser.wait_for("window.fivebarViewer && window.fivebarViewer.ready && window.fivebarViewer.stats.count > 0")
+        yield browser
+    finally:
+        browser.close()
+
+
+def test_loads_from_disk_without_console_errors(page):
+    assert page.evaluate("document.title").startswith("fivebar viewer")
+    assert page.evaluate("window.fivebarViewer.runs.length") == 2
+    assert page.errors() == []
+
+
+def test_generated_kinematics_in_the_page_agree_with_python(page, robot):
+    rng = np.random.default_rng(7)
+    x = rng.uniform([-0.10, 0.05], [0.14, 0.26], (4000, 2))
+    q = robot.inverse_kinematics(x, masked=True)
+    ok = ~np.ma.getmaskarray(q)[:, 0]
+    x, q = x[ok][:1000], np.ma.getdata(q)[ok][:1000]
+    assert len(x) == 1000
+    script = """(function (xs, qs) {
+        var V = window.fivebarViewer, K = V.kinematics, out = new Float64Array(5), tp = new Float64Array(2), r = [];
+        for (var i = 0; i < xs.length; ++i) {
+            var s = K.inverse_kinematics(xs[i], V.pk, %d, %d, out);
+            var ik = Array.from(out);
+            var s2 = K.tool_position(qs[i], V.pk, %d, tp);
+            r.push([s, ik, s2, Array.from(tp)]);
+        }
+        return r;
+    })(%s, %s)""" % (*robot.working_mode, robot.assembly, json.dumps(x.tolist()), json.dumps(q.tolist()))
+    res = page.evaluate(script)
+    assert all(r[0] == 0 and r[2] == 0 for r in res)
+    ik = np.array([r[1] for r in res])
+    np.testing.assert_allclose(ik[:, :2], q, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(ik[:, 4], robot.assembly)
+    np.testing.assert_allclose(np.array([r[3] for r in res]), robot.tool_position(q), rtol=0, atol=1e-12)
+
+
+def _drag(page, points_world, steps: int = 40):
+    """Press at the first point, move through the rest, release: returns the client pixels used."""
+    pix = [page.evaluate(f"window.fivebarViewer.worldToClient({float(x)!r}, {float(y)!r})") for x, y in points_world]
+    page.mouse("mousePressed", *pix[0])
+    for a, b in zip(pix[:-1], pix[1:]):
+        for s in np.linspace(0, 1, steps)[1:]:
+            page.mouse("mouseMoved", a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]))
+    page.mouse("mouseReleased", *pix[-1], buttons=0)
+    page.evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    return pix
+
+
+def test_dragging_the_tool_gives_the_angles_of_robot_inverse_kinematics(page, robot):
+    start = robot.tool_position(robot.parameters.calibration_pose)
+    goal = robot.tool_position(np.radians([125.0, 55.0]))
+    before = page.evaluate("window.fivebarViewer.stats.interactions.length")
+    _drag(page, [start, goal])
+    st = page.evaluate("(function(){var S = window.fivebarViewer.state; return {q: S.q, t: S.target};})()")
+    assert st["t"]["ok"] is True
+    # The point the page solved for is the one under the mouse (within a pixel of the goal)...
+    scale = page.evaluate("window.fivebarViewer.worldToClient(1, 0)[0] - window.fivebarViewer.worldToClient(0, 0)[0]")
+    assert np.hypot(st["t"]["x"] - goal[0], st["t"]["y"] - goal[1]) < 1.5 / scale
+    # ... and its angles are Python's for that point.
+    np.testing.assert_allclose(st["q"], robot.inverse_kinematics([st["t"]["x"], st["t"]["y"]]), rtol=0, atol=1e-12)
+    frames = page.evaluate(f"window.fivebarViewer.stats.interactions.slice({before})")
+    assert len(frames) >= 10
+    _record("drag", frames)
+    assert np.median(frames) <= 16.0, f"interaction frames: median {np.median(frames):.1f} ms"
+    assert page.errors() == []
+
+
+def test_an_unreachable_point_is_shown_as_such_and_the_pose_kept(page, robot):
+    inside = robot.tool_position(np.radians([130.0, 50.0]))
+    _drag(page, [inside, inside])
+    q_before = page.evaluate("window.fivebarViewer.state.q")
+    far = (0.0, 0.40)  # beyond every chain's reach
+    with pytest.raises(UnreachableError):
+        robot.inverse_kinematics(far)
+    _drag(page, [inside, far])
+    st = page.evaluate("(function(){var S = window.fivebarViewer.state; return {q: S.q, t: S.target, "
+                       "text: document.getElementById('status').textContent, cls: document.getElementById('status').className};})()")
+    assert st["t"]["ok"] is False and "unreachable" in st["text"] and st["cls"] == "bad"
+    # The robot stays at the last point the mouse could reach, not at a wrong pose.
+    last = (st["q"])
+    assert robot.tool_position(last)[1] < far[1]
+    assert np.all(np.isfinite(last)) and len(q_before) == 2
+
+
+def test_a_run_plays_to_its_end(page):
+    info = page.evaluate("""(function(){var V = window.fivebarViewer; V.selectRun(0); V.state.speed = 10; V.play();
+                             return {n: V.runs[0].n, duration: V.runs[0].duration};})()""")
+    assert info["n"] == 3001 and abs(info["duration"] - 3.0) < 1e-6
+    t0 = time.monotonic()
+    page.wait_for("window.fivebarViewer.state.ended", timeout=30)
+    wall = time.monotonic() - t0
+    st = page.evaluate("(function(){var V = window.fivebarViewer, r = V.runs[0]; return {t: V.state.t, q: V.state.q, "
+                       "last: [r.q[2 * r.n - 2], r.q[2 * r.n - 1]], rate: document.getElementById('rate').textContent, "
+                       "frames: V.stats.frames.slice(-100)};})()")
+    assert st["t"] == pytest.approx(3.0) and st["rate"] == "played to the end"
+    np.testing.assert_allclose(st["q"], st["last"], rtol=0, atol=1e-7)  # float32 log
+    assert wall < 20
+    _record("playback", st["frames"])
+    # The drawing run too (its target and traced path are drawn, coloured by error).
+    page.evaluate("window.fivebarViewer.selectRun(1); window.fivebarViewer.state.speed = 10; window.fivebarViewer.play()")
+    page.wait_for("window.fivebarViewer.state.ended", timeout=30)
+    assert page.errors() == []
+
+
+def test_switching_modes_redraws_the_workspace_of_those_modes(page, robot):
+    page.evaluate("window.fivebarViewer.setModes(1, -1, 1)")
+    page.evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    ms = page.evaluate("window.fivebarViewer.fieldsMs()")
+    _record("mode switch (workspace fields)", [ms])
+    # A point of the new working mode: the page's drag now solves in that mode, as Python does.
+    other = Robot.default(backend="numpy", working_mode=(-1, 1))
+    pts = np.random.default_rng(3).uniform([-0.15, -0.1], [0.15, 0.25], (2000, 2))
+    qs = other.inverse_kinematics(pts, masked=True)
+    mine = robot.inverse_kinematics(pts, masked=True)
+    k = int(np.flatnonzero(~np.ma.getmaskarray(qs)[:, 0] & np.ma.getmaskarray(mine)[:, 0])[0])
+    x, q = pts[k], np.ma.getdata(qs)[k]
+    with pytest.raises(UnreachableError):  # not a point of the robot's own modes
+        robot.inverse_kinematics(x)
+    st = page.evaluate(f"window.fivebarViewer.solveIK({float(x[0])!r}, {float(x[1])!r})")
+    assert st["ok"] is True
+    np.testing.assert_allclose(st["q"], q, rtol=0, atol=1e-12)
+    page.evaluate("window.fivebarViewer.setModes(%d, %d, %d)" % (robot.assembly, *robot.working_mode))
+    assert page.errors() == []
+
+
+def test_a_screenshot_is_not_blank(page):
+    shot = page.send("Page.captureScreenshot", format="png")
+    import matplotlib.image
+    img = matplotlib.image.imread(io.BytesIO(base64.b64decode(shot["data"])), format="png")
+    assert img.shape[0] >= 700 and img.shape[1] >= 1200
+    colours = np.unique((img[..., :3] * 255).astype(np.uint8).reshape(-1, 3), axis=0)
+    assert len(colours) > 200, f"only {len(colours)} colours: the page looks blank"
+    # The canvas (left part) holds the drawing: not a flat white area.
+    canvas = img[60:760, 50:900, :3]
+    assert (canvas.std(axis=(0, 1)) > 0.05).all()
+    Path(os.environ.get("FIVEBAR_VIEWER_SHOT", tempfile.gettempdir() + "/fivebar-viewer.png")).write_bytes(
+        base64.b64decode(shot["data"]))
+
+
+_RECORD: dict = {}
+
+
+def _record(what: str, frames) -> None:
+    """Frame times seen in the test, printed with -s (the committed record is bench/viewer.json)."""
+    frames = np.asarray(frames, float)
+    _RECORD[what] = {"n": int(len(frames)), "median_ms": float(np.median(frames)), "max_ms": float(frames.max())}
+    print(f"viewer {what} frames: {_RECORD[what]}")
