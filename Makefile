@@ -56,6 +56,7 @@ bench: $(STAMP)
 demo: $(STAMP)
 	$(VENV)/bin/fivebar demo --out $(OUT)
 	$(VENV)/bin/fivebar draw examples/drawings/house.dxf --true-size --out $(OUT)/drawing
+	$(VENV)/bin/fivebar view --out $(OUT)/view.html --run $(OUT)
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

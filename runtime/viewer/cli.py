@@ -5,7 +5,6 @@ logs, ``ideal_simulation.csv``, and ``drawing/trace.csv`` one level down).
 """
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from ..cli import UsageError, output_file
@@ -44,7 +43,6 @@ def cmd_view(args) -> int:
     robot = _robot(args)
     viewer = Viewer(robot, title=args.title)
     for p in paths:
-        print(f"reading {p}", file=sys.stderr, flush=True)
         viewer.add(p)
     viewer.save(out)
     size = out.stat().st_size
