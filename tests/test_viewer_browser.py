@@ -18,11 +18,8 @@ import base64
 import io
 import json
 import os
-import shutil
-import subprocess
 import tempfile
 import time
-import urllib.request
 from pathlib import Path
 
 import numpy as np
@@ -31,10 +28,11 @@ import pytest
 from fivebar.runtime import Robot, UnreachableError
 from fivebar.runtime.simulate import Trajectory
 
-CHROMIUM = os.environ.get("FIVEBAR_CHROMIUM") or next(
-    (p for p in (shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome", "chrome")) if p), None)
+from fivebar.runtime.viewer.browser import Browser, find_chromium
+
+CHROMIUM = find_chromium()
 try:
-    import websocket  # websocket-client (the test extra)
+    import websocket  # noqa: F401  websocket-client (the test extra)
 except ImportError:  # pragma: no cover - depends on the environment
     websocket = None
 
@@ -43,92 +41,6 @@ pytestmark = [
                                                 "(.ci/run does it), or set FIVEBAR_CHROMIUM to a Chrome binary"),
     pytest.mark.skipif(websocket is None, reason="websocket-client is not installed: pip install -e '.[test]'"),
 ]
-
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--disable-extensions", "--remote-debugging-port=0", "--window-size=1300,820", "--hide-scrollbars"]
-
-
-class Browser:
-    """Just enough of the DevTools protocol: one page target, commands, collected events."""
-
-    def __init__(self, binary: str):
-        self.profile = tempfile.mkdtemp(prefix="fivebar-chromium-")
-        self.proc = subprocess.Popen(["nice", "-n", "10", binary, *FLAGS, f"--user-data-dir={self.profile}", "about:blank"],
-                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        port_file = Path(self.profile) / "DevToolsActivePort"
-        deadline = time.monotonic() + 60
-        while not port_file.exists() or not port_file.read_text().strip():
-            if self.proc.poll() is not None or time.monotonic() > deadline:
-                self.close()
-                raise RuntimeError(f"Chromium did not start (exit {self.proc.poll()})")
-            time.sleep(0.1)
-        port = int(port_file.read_text().split()[0])
-        targets = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10).read())
-        page = next(t for t in targets if t.get("type") == "page")
-        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=60, suppress_origin=True)
-        self.next_id = 0
-        self.events: list[dict] = []
-        for domain in ("Runtime", "Log", "Page"):
-            self.send(f"{domain}.enable")
-        self.send("Emulation.setDeviceMetricsOverride", width=1300, height=820, deviceScaleFactor=1, mobile=False)
-
-    def send(self, method: str, **params):
-        self.next_id += 1
-        my = self.next_id
-        self.ws.send(json.dumps({"id": my, "method": method, "params": params}))
-        while True:
-            msg = json.loads(self.ws.recv())
-            if msg.get("id") == my:
-                if "error" in msg:
-                    raise RuntimeError(f"{method}: {msg['error']}")
-                return msg.get("result", {})
-            if "method" in msg:
-                self.events.append(msg)
-
-    def evaluate(self, expression: str):
-        res = self.send("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
-        if "exceptionDetails" in res:
-            raise AssertionError(f"page exception: {res['exceptionDetails']}")
-        return res["result"].get("value")
-
-    def wait_for(self, expression: str, timeout: float = 30.0):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            value = self.evaluate(expression)
-            if value:
-                return value
-            time.sleep(0.05)
-        raise AssertionError(f"timed out waiting for {expression}")
-
-    def errors(self) -> list[str]:
-        found = []
-        for e in self.events:
-            m, p = e["method"], e.get("params", {})
-            if m == "Runtime.exceptionThrown":
-                found.append(json.dumps(p.get("exceptionDetails", {}))[:500])
-            elif m == "Runtime.consoleAPICalled" and p.get("type") in ("error", "assert"):
-                found.append(json.dumps(p.get("args", []))[:500])
-            elif m == "Log.entryAdded" and p.get("entry", {}).get("level") == "error":
-                found.append(p["entry"].get("text", "")[:500])
-        return found
-
-    def mouse(self, kind: str, x: float, y: float, buttons: int = 1):
-        self.send("Input.dispatchMouseEvent", type=kind, x=float(x), y=float(y), button="left",
-                  buttons=buttons, clickCount=1 if kind != "mouseMoved" else 0)
-
-    def close(self):
-        try:
-            if getattr(self, "ws", None) is not None:
-                self.ws.close()
-        finally:
-            if self.proc.poll() is None:
-                self.proc.terminate()
-                try:
-                    self.proc.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    self.proc.kill()
-            shutil.rmtree(self.profile, ignore_errors=True)
 
 
 def _joint_log(robot) -> Trajectory:
@@ -166,8 +78,7 @@ def page(robot, tmp_path_factory):
     out = robot.view([log, folder / "trace.csv"]).save(folder / "view.html")
     browser = Browser(CHROMIUM)
     try:
-        browser.send("Page.navigate", url=out.resolve().as_uri())
-        browser.wait_for("window.fivebarViewer && window.fivebarViewer.ready && window.fivebarViewer.stats.count > 0")
+        browser.open(out)
         yield browser
     finally:
         browser.close()
@@ -212,7 +123,7 @@ def _drag(page, points_world, steps: int = 40):
         for s in np.linspace(0, 1, steps)[1:]:
             page.mouse("mouseMoved", a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]))
     page.mouse("mouseReleased", *pix[-1], buttons=0)
-    page.evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    page.frames(2)
     return pix
 
 
@@ -274,7 +185,7 @@ def test_a_run_plays_to_its_end(page):
 
 def test_switching_modes_redraws_the_workspace_of_those_modes(page, robot):
     page.evaluate("window.fivebarViewer.setModes(1, -1, 1)")
-    page.evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    page.frames(2)
     ms = page.evaluate("window.fivebarViewer.fieldsMs()")
     _record("mode switch (workspace fields)", [ms])
     # A point of the new working mode: the page's drag now solves in that mode, as Python does.

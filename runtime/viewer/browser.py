@@ -1,0 +1,136 @@
+"""Headless Chromium over the DevTools protocol: just enough to drive the viewer page.
+
+Used by tests/test_viewer_browser.py and bench/viewer.py. Needs a Chromium (Debian:
+``apt-get install chromium``; or ``FIVEBAR_CHROMIUM`` naming a Chrome binary) and the
+``websocket-client`` package (the ``test`` extra). Chromium runs niced, with a new empty
+profile that is removed on :meth:`Browser.close`, no network services, and (as the tests run
+as root in CI) without its sandbox.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+__all__ = ["Browser", "find_chromium", "FLAGS"]
+
+
+def find_chromium() -> str | None:
+    """The Chromium binary to use: $FIVEBAR_CHROMIUM, else chromium / chromium-browser / google-chrome on PATH."""
+    env = os.environ.get("FIVEBAR_CHROMIUM")
+    if env:
+        return env
+    for name in ("chromium", "chromium-browser", "google-chrome", "chrome"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--disable-extensions", "--remote-debugging-port=0", "--window-size=1300,820", "--hide-scrollbars"]
+
+
+class Browser:
+    """Just enough of the DevTools protocol: one page target, commands, collected events."""
+
+    def __init__(self, binary: str | None = None):
+        binary = binary or find_chromium()
+        if binary is None:
+            raise RuntimeError("no Chromium found: apt-get install chromium, or set FIVEBAR_CHROMIUM")
+        self.profile = tempfile.mkdtemp(prefix="fivebar-chromium-")
+        self.proc = subprocess.Popen(["nice", "-n", "10", binary, *FLAGS, f"--user-data-dir={self.profile}", "about:blank"],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        port_file = Path(self.profile) / "DevToolsActivePort"
+        deadline = time.monotonic() + 60
+        while not port_file.exists() or not port_file.read_text().strip():
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                self.close()
+                raise RuntimeError(f"Chromium did not start (exit {self.proc.poll()})")
+            time.sleep(0.1)
+        port = int(port_file.read_text().split()[0])
+        targets = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10).read())
+        page = next(t for t in targets if t.get("type") == "page")
+        import websocket  # websocket-client: the test extra
+        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=60, suppress_origin=True)
+        self.next_id = 0
+        self.events: list[dict] = []
+        for domain in ("Runtime", "Log", "Page"):
+            self.send(f"{domain}.enable")
+        self.send("Emulation.setDeviceMetricsOverride", width=1300, height=820, deviceScaleFactor=1, mobile=False)
+
+    def send(self, method: str, **params):
+        self.next_id += 1
+        my = self.next_id
+        self.ws.send(json.dumps({"id": my, "method": method, "params": params}))
+        while True:
+            msg = json.loads(self.ws.recv())
+            if msg.get("id") == my:
+                if "error" in msg:
+                    raise RuntimeError(f"{method}: {msg['error']}")
+                return msg.get("result", {})
+            if "method" in msg:
+                self.events.append(msg)
+
+    def evaluate(self, expression: str):
+        res = self.send("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
+        if "exceptionDetails" in res:
+            raise AssertionError(f"page exception: {res['exceptionDetails']}")
+        return res["result"].get("value")
+
+    def wait_for(self, expression: str, timeout: float = 30.0):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            value = self.evaluate(expression)
+            if value:
+                return value
+            time.sleep(0.05)
+        raise AssertionError(f"timed out waiting for {expression}")
+
+    def errors(self) -> list[str]:
+        found = []
+        for e in self.events:
+            m, p = e["method"], e.get("params", {})
+            if m == "Runtime.exceptionThrown":
+                found.append(json.dumps(p.get("exceptionDetails", {}))[:500])
+            elif m == "Runtime.consoleAPICalled" and p.get("type") in ("error", "assert"):
+                found.append(json.dumps(p.get("args", []))[:500])
+            elif m == "Log.entryAdded" and p.get("entry", {}).get("level") == "error":
+                found.append(p["entry"].get("text", "")[:500])
+        return found
+
+    def mouse(self, kind: str, x: float, y: float, buttons: int = 1):
+        self.send("Input.dispatchMouseEvent", type=kind, x=float(x), y=float(y), button="left",
+                  buttons=buttons, clickCount=1 if kind != "mouseMoved" else 0)
+
+    def open(self, path, timeout: float = 60.0) -> None:
+        """Load a page from disk and wait until the viewer has drawn its first frame."""
+        self.send("Page.navigate", url=Path(path).resolve().as_uri())
+        self.wait_for("window.fivebarViewer && window.fivebarViewer.ready && window.fivebarViewer.stats.count > 0",
+                      timeout)
+
+    def frames(self, n: int = 2) -> None:
+        """Wait for ``n`` animation frames of the page."""
+        self.evaluate("new Promise(r => { var k = %d; (function f() { if (--k < 0) { r(); } else "
+                      "{ requestAnimationFrame(f); } })(); })" % n)
+
+    def close(self):
+        try:
+            if getattr(self, "ws", None) is not None:
+                self.ws.close()
+        finally:
+            if self.proc.poll() is None:
+                self.proc.terminate()
+                try:
+                    self.proc.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    self.proc.kill()
+            shutil.rmtree(self.profile, ignore_errors=True)
+
+
