@@ -6,7 +6,7 @@ VPY    := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 
-.PHONY: help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench demo clean
+.PHONY: bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig (writes $(OUT))"
@@ -52,6 +52,10 @@ wheel-check: $(STAMP)
 bench: $(STAMP)
 	@mkdir -p out/bench
 	$(VPY) bench/run.py --out out/bench/results.json
+
+# The viewer's frame times in headless Chromium (bench/viewer.py), the committed record bench/viewer.json.
+bench-viewer: $(STAMP)
+	$(VPY) bench/run.py --only viewer_frames --out bench/viewer.json
 
 demo: $(STAMP)
 	$(VENV)/bin/fivebar demo --out $(OUT)

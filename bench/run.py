@@ -13,7 +13,8 @@ Measured here, never in the unit tests (issue 8's targets in brackets):
 - ``forward_dynamics_batch`` [C <= 30 ns/state], ``single_call`` [<= 3 us],
   ``operations`` (after CSE, from generated/opcount.md) [<= 200], ``regenerate`` [<= 5 s],
   ``tuning_time`` (Ziegler-Nichols on both joints and the ITAE fine tuning of the demo)
-  [<= 5 s], ``ideal_rk4_stability_limit``, ``drawing`` (20 s of robot time) [<= 10 s];
+  [<= 5 s], ``ideal_rk4_stability_limit``, ``drawing`` (20 s of robot time) [<= 10 s],
+  ``viewer_frames`` (the viewer page in headless Chromium) [interaction frames <= 16 ms];
 - ``pydy_peer``: the same five-bar in PyDy (bench/pydy_peer.py; pip install pydy cython),
   its accelerations checked to agree before timing, side by side as ratios.
 
@@ -250,6 +251,13 @@ def drawing():
     """`fivebar draw` of ~20 s of robot time (bench/drawing.py)."""
     from drawing import bench_drawing
     return bench_drawing()
+
+
+@benchmark
+def viewer_frames():
+    """The viewer page in headless Chromium: interaction frames <= 16 ms (bench/viewer.py)."""
+    from viewer import bench_viewer
+    return bench_viewer()
 
 
 @benchmark

@@ -5,9 +5,10 @@ drawing -- takes at most 16 ms. Measured on a page of the embedded robot with a 
 log at 1 kHz (a batch of three, as make demo's rig logs) and a 20 s drawing trace: 400
 mouse moves of a tool drag, 100 slider steps, 60 wheel zoom steps, playback at x1 for 2 s (its real-time rate),
 and a switch of the working mode (which recomputes the workspace maps). Registered in
-bench/run.py as ``viewer_frames``; stand-alone:
+bench/run.py as ``viewer_frames``; the committed record is bench/viewer.json:
 
-    python bench/viewer.py
+    python bench/run.py --only viewer_frames --out bench/viewer.json    # the record
+    python bench/viewer.py                                              # stand-alone, printed
 """
 from __future__ import annotations
 

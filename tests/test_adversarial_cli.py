@@ -372,8 +372,9 @@ def test_optional_module_missing_a_dependency(capsys, monkeypatch, tmp_path):
     assert rc == 0
 
 
-def test_the_default_registry_names_the_hil_and_drawing_modules():
-    assert cli.SUBCOMMAND_MODULES == ("fivebar.runtime.quarc.cli", "fivebar.runtime.drawing.cli")
+def test_the_default_registry_names_the_hil_drawing_and_viewer_modules():
+    assert cli.SUBCOMMAND_MODULES == ("fivebar.runtime.quarc.cli", "fivebar.runtime.drawing.cli",
+                                      "fivebar.runtime.viewer.cli")
 
 
 # --- the real process: exit status and no traceback ---------------------------------------------

@@ -17,7 +17,13 @@ import time
 import urllib.request
 from pathlib import Path
 
-__all__ = ["Browser", "find_chromium", "FLAGS"]
+from ..errors import FivebarError
+
+__all__ = ["Browser", "BrowserError", "find_chromium", "screenshot", "FLAGS"]
+
+
+class BrowserError(FivebarError, RuntimeError):
+    """Chromium could not be started or driven, or the page reported an error."""
 
 
 def find_chromium() -> str | None:
@@ -43,7 +49,7 @@ class Browser:
     def __init__(self, binary: str | None = None):
         binary = binary or find_chromium()
         if binary is None:
-            raise RuntimeError("no Chromium found: apt-get install chromium, or set FIVEBAR_CHROMIUM")
+            raise BrowserError("no Chromium found: apt-get install chromium, or set FIVEBAR_CHROMIUM")
         self.profile = tempfile.mkdtemp(prefix="fivebar-chromium-")
         self.proc = subprocess.Popen(["nice", "-n", "10", binary, *FLAGS, f"--user-data-dir={self.profile}", "about:blank"],
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -52,12 +58,16 @@ class Browser:
         while not port_file.exists() or not port_file.read_text().strip():
             if self.proc.poll() is not None or time.monotonic() > deadline:
                 self.close()
-                raise RuntimeError(f"Chromium did not start (exit {self.proc.poll()})")
+                raise BrowserError(f"Chromium did not start (exit {self.proc.poll()})")
             time.sleep(0.1)
         port = int(port_file.read_text().split()[0])
         targets = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10).read())
         page = next(t for t in targets if t.get("type") == "page")
-        import websocket  # websocket-client: the test extra
+        try:
+            import websocket  # websocket-client: the test extra
+        except ImportError:
+            self.close()
+            raise BrowserError("driving Chromium needs the websocket-client package (pip install websocket-client)") from None
         self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=60, suppress_origin=True)
         self.next_id = 0
         self.events: list[dict] = []
@@ -73,7 +83,7 @@ class Browser:
             msg = json.loads(self.ws.recv())
             if msg.get("id") == my:
                 if "error" in msg:
-                    raise RuntimeError(f"{method}: {msg['error']}")
+                    raise BrowserError(f"{method}: {msg['error']}")
                 return msg.get("result", {})
             if "method" in msg:
                 self.events.append(msg)
@@ -81,7 +91,7 @@ class Browser:
     def evaluate(self, expression: str):
         res = self.send("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
         if "exceptionDetails" in res:
-            raise AssertionError(f"page exception: {res['exceptionDetails']}")
+            raise BrowserError(f"page exception: {res['exceptionDetails']}")
         return res["result"].get("value")
 
     def wait_for(self, expression: str, timeout: float = 30.0):
@@ -91,7 +101,7 @@ class Browser:
             if value:
                 return value
             time.sleep(0.05)
-        raise AssertionError(f"timed out waiting for {expression}")
+        raise BrowserError(f"timed out waiting for {expression}")
 
     def errors(self) -> list[str]:
         found = []
@@ -134,3 +144,51 @@ class Browser:
             shutil.rmtree(self.profile, ignore_errors=True)
 
 
+
+
+def screenshot(page, png, run: str | None = None, at: float = 0.6, zoom_steps: int = 0) -> Path:
+    """A PNG of a viewer page as headless Chromium draws it (1300 x 820 CSS px).
+
+    ``run``: select the first run whose name contains this text and show it at the fraction
+    ``at`` of its duration; ``zoom_steps`` wheel steps in about that run's middle point.
+    """
+    import base64
+    b = Browser()
+    try:
+        b.open(page)
+        V = "window.fivebarViewer"
+        if run is not None:
+            names = b.evaluate(f"{V}.runs.map(r => r.name)")
+            match = [i for i, n in enumerate(names) if run in n]
+            if not match:
+                raise BrowserError(f"--screenshot-run: no run named like {run!r}; runs: {', '.join(names)}")
+            k = match[0]
+            b.evaluate(f"{V}.selectRun({k}); {V}.seek({V}.runs[{k}].duration * {float(at)!r})")
+            b.frames(2)
+            if zoom_steps:
+                xy = b.evaluate(f"(function(){{var r = {V}.runs[{k}], i = Math.floor(r.n / 2), "
+                                f"p = r.target || r.path; return {V}.worldToClient(p[2 * i], p[2 * i + 1]);}})()")
+                for _ in range(int(zoom_steps)):
+                    b.send("Input.dispatchMouseEvent", type="mouseWheel", x=float(xy[0]), y=float(xy[1]),
+                           deltaX=0.0, deltaY=-100.0)
+                    b.frames(1)
+        time.sleep(0.3)  # the static layer is redrawn once the view is still
+        b.frames(2)
+        errors = b.errors()
+        if errors:
+            raise BrowserError(f"the page reported errors: {errors[0]}")
+        shot = base64.b64decode(b.send("Page.captureScreenshot", format="png")["data"])
+        try:  # 256 colours: a third of the size, for docs
+            import io
+
+            from PIL import Image
+            img = Image.open(io.BytesIO(shot)).convert("RGB").quantize(256, method=Image.Quantize.FASTOCTREE)
+            buf = io.BytesIO()
+            img.save(buf, format="PNG", optimize=True)
+            shot = buf.getvalue()
+        except ImportError:
+            pass
+        Path(png).write_bytes(shot)
+        return Path(png)
+    finally:
+        b.close()

@@ -26,6 +26,11 @@ def cmd_view(args) -> int:
     from ..cli import _robot
     from .page import Viewer
     out = output_file(args.out)
+    if args.screenshot is not None:
+        output_file(args.screenshot, "--screenshot")
+        from .browser import find_chromium
+        if find_chromium() is None:
+            raise UsageError("--screenshot needs Chromium (apt-get install chromium, or set FIVEBAR_CHROMIUM)")
     if out.suffix.lower() not in (".html", ".htm"):
         raise UsageError(f"--out {args.out}: the page is an HTML file (name it .html)")
     paths: list[Path] = []
@@ -48,6 +53,10 @@ def cmd_view(args) -> int:
     size = out.stat().st_size
     print(f"wrote {out} ({size / 1e6:.2f} MB, {len(viewer.runs)} run{'s' if len(viewer.runs) != 1 else ''}): "
           "open it in a browser (no server needed)")
+    if args.screenshot is not None:
+        from .browser import screenshot
+        screenshot(out, args.screenshot, run=args.screenshot_run, zoom_steps=args.screenshot_zoom)
+        print(f"wrote {args.screenshot}")
     return 0
 
 
@@ -58,4 +67,9 @@ def register(sub, common) -> None:
                    help="a run to play back: a rig/model/HIL log (CSV or .npz with t and psi11/psi21 columns), a "
                         "drawing's trace.csv, or a folder of them (e.g. make demo's out/demo); repeatable")
     p.add_argument("--title", default=None, help="the page's title")
+    p.add_argument("--screenshot", type=Path, default=None, metavar="PNG",
+                   help="also write a PNG of the page as headless Chromium draws it (needs chromium, websocket-client)")
+    p.add_argument("--screenshot-run", default=None, metavar="NAME",
+                   help="show the first run whose name contains NAME in the screenshot (e.g. trace)")
+    p.add_argument("--screenshot-zoom", type=int, default=0, metavar="N", help="wheel steps of zoom into that run")
     p.set_defaults(func=cmd_view)
