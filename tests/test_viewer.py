@@ -91,6 +91,16 @@ def test_degrees_and_time_columns_of_a_hil_style_log(robot, tmp_path):
     assert run.duration == pytest.approx(0.002)
 
 
+def test_a_full_coordinate_log_keeps_its_passive_angles(robot, tmp_path):
+    f = tmp_path / "crossing.csv"
+    f.write_text("t_s,psi11_rad,psi21_rad,psi12_rad,psi22_rad\n0,2.5,0.6,-1.5,1.4\n0.01,2.4,0.7,-1.4,1.3\n")
+    (run,) = load_runs(f, robot)
+    np.testing.assert_allclose(run.qt, [[2.5, 0.6, -1.5, 1.4], [2.4, 0.7, -1.4, 1.3]])
+    np.testing.assert_allclose(run.q, run.qt[:, :2])
+    data = _data(robot.view([f]).html)["runs"][0]
+    np.testing.assert_allclose(_f32(data["qt"]).reshape(-1, 4), run.qt, rtol=1e-7)
+
+
 def test_a_drawing_trace_plays_the_robot_through_its_inverse_kinematics(robot, tmp_path):
     q = robot.parameters.calibration_pose + np.outer(np.linspace(0, 1, 50), [-0.2, 0.3])
     traced = robot.tool_position(q)

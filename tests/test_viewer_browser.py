@@ -64,6 +64,19 @@ def _drawing_trace(robot, path: Path) -> None:
             fh.write(f"{t[k]:.6f},{target[k, 0]:.9f},{target[k, 1]:.9f},{traced[k, 0]:.9f},{traced[k, 1]:.9f},{int(k > 0)}\n")
 
 
+def _crossing_log(robot, path: Path) -> np.ndarray:
+    """A full-coordinate log through the parallel singularity: the working mode's solution along a
+    straight tool path that crosses the Type-2 locus (its assembly mode changes from +1 to -1)."""
+    s = np.linspace(0, 1, 201)[:, None]
+    x = np.array([0.06319233, 0.04130953]) + s * (np.array([0.03663025, 0.02445172]) - [0.06319233, 0.04130953])
+    qt, asm = robot.inverse_kinematics_with_assembly(x, masked=True)
+    assert not np.ma.getmaskarray(qt).any() and asm[0] == 1 and asm[-1] == -1
+    qt = np.ma.getdata(qt)
+    cols = np.column_stack([np.linspace(0, 2, 201), qt])
+    np.savetxt(path, cols, delimiter=",", header="t_s,psi11_rad,psi21_rad,psi12_rad,psi22_rad", comments="", fmt="%.12g")
+    return qt
+
+
 @pytest.fixture(scope="module")
 def robot():
     return Robot.default(backend="numpy")
@@ -75,7 +88,8 @@ def page(robot, tmp_path_factory):
     log = folder / "rig_run.csv"
     _joint_log(robot).save(log)
     _drawing_trace(robot, folder / "trace.csv")
-    out = robot.view([log, folder / "trace.csv"]).save(folder / "view.html")
+    _crossing_log(robot, folder / "crossing.csv")
+    out = robot.view([log, folder / "trace.csv", folder / "crossing.csv"]).save(folder / "view.html")
     browser = Browser(CHROMIUM)
     try:
         browser.open(out)
@@ -86,7 +100,7 @@ def page(robot, tmp_path_factory):
 
 def test_loads_from_disk_without_console_errors(page):
     assert page.evaluate("document.title").startswith("fivebar viewer")
-    assert page.evaluate("window.fivebarViewer.runs.length") == 2
+    assert page.evaluate("window.fivebarViewer.runs.length") == 3
     assert page.errors() == []
 
 
@@ -180,6 +194,23 @@ def test_a_run_plays_to_its_end(page):
     # The drawing run too (its target and traced path are drawn, coloured by error).
     page.evaluate("window.fivebarViewer.selectRun(1); window.fivebarViewer.state.speed = 10; window.fivebarViewer.play()")
     page.wait_for("window.fivebarViewer.state.ended", timeout=30)
+    assert page.errors() == []
+
+
+def test_a_full_coordinate_log_is_drawn_as_logged_through_the_singularity(page, robot, tmp_path):
+    qt = _crossing_log(robot, tmp_path / "again.csv")
+    got = []
+    for at in (0.0, 1.0):
+        got.append(page.evaluate("(function(){var V = window.fivebarViewer; V.selectRun(2); V.seek(%r * V.runs[2].duration);"
+                                 "var P = V.pose(); return {qt: P.qt, s2: P.sing[0], full: P.full, gap: P.gap};})()" % at))
+    start, end = got
+    assert start["full"] and end["full"]
+    np.testing.assert_allclose(start["qt"], qt[0], atol=1e-6)  # float32
+    np.testing.assert_allclose(end["qt"], qt[-1], atol=1e-6)
+    assert start["s2"] > 0 > end["s2"]  # the assembly mode changed on the way, and the page shows it
+    assert start["gap"] < 1e-6 and end["gap"] < 1e-6
+    page.frames(2)
+    assert "assembly mode here −1" in page.evaluate("document.getElementById('status').textContent")
     assert page.errors() == []
 
 

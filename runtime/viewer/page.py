@@ -53,6 +53,8 @@ def _run_data(run: Run, robot) -> dict:
     d = {"name": run.name, "source": run.source, "kind": run.kind, "n": int(len(run.t)),
          "t0": float(run.t[0]), "duration": run.duration, "step": typical_step(run.t),
          "t": _f32(run.t - run.t[0]), "q": _f32(run.q), "notes": list(run.notes)}
+    if run.qt is not None:
+        d["qt"] = _f32(run.qt)
     if run.kind == "drawing":
         err = np.hypot(*(run.traced - run.target).T)
         d.update(target=_f32(run.target), traced=_f32(run.traced), pen=base64.b64encode(

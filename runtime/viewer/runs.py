@@ -7,7 +7,10 @@ Accepted (by their columns, whatever the file is called):
   batch suffix ``[k]``: every batch member is a run of its own. That is what
   :meth:`fivebar.runtime.simulate.Trajectory.save` writes -- the rig runs and model runs of
   ``make demo`` (Table 15/16: ``rig_<mounting>_<controller>.csv``, ``model_*.csv``,
-  ``ideal_simulation.csv``) -- and what a HIL client logs as angles per sample;
+  ``ideal_simulation.csv``) -- and what a HIL client logs as angles per sample. With the
+  passive angles ``psi12_rad``, ``psi22_rad`` too (a full-coordinate log, e.g. a run through
+  the parallel singularity, whose assembly mode changes on the way) the page draws the logged
+  configuration itself instead of solving the closure in one assembly mode;
 - a drawing's ``trace.csv`` (``t, x_target, y_target, x, y, pen``, m): the target path and
   the traced one; the joint angles are the robot's inverse kinematics of the traced points.
 
@@ -30,7 +33,7 @@ from ..errors import FivebarError
 __all__ = ["Run", "RunFormatError", "load_runs", "runs_from_trajectory", "TIME_COLUMNS"]
 
 TIME_COLUMNS = ("t_s", "t", "time", "time_s")
-_ANGLE = re.compile(r"^(psi11|psi21)_(rad|deg)(\[[0-9,]+\])?$")
+_ANGLE = re.compile(r"^(psi11|psi21|psi12|psi22)_(rad|deg)(\[[0-9,]+\])?$")
 _DRAWING = ("t", "x_target", "y_target", "x", "y", "pen")
 
 
@@ -40,8 +43,9 @@ class RunFormatError(FivebarError, ValueError):
 
 @dataclass
 class Run:
-    """One trajectory to play: t (n,) s, q (n, 2) rad; a drawing also has its target (n, 2) m,
-    traced tool points (n, 2) m and pen (n,) 0/1."""
+    """One trajectory to play: t (n,) s, q (n, 2) rad; a full-coordinate log also qt (n, 4) rad
+    ([psi11, psi21, psi12, psi22]); a drawing also its target (n, 2) m, traced tool points
+    (n, 2) m and pen (n,) 0/1."""
 
     name: str
     source: str
@@ -51,6 +55,7 @@ class Run:
     target: np.ndarray | None = None
     traced: np.ndarray | None = None
     pen: np.ndarray | None = None
+    qt: np.ndarray | None = None
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -122,14 +127,15 @@ def load_runs(path, robot) -> list[Run]:
             members.setdefault(tag, {})[joint] = values if unit == "rad" else np.radians(values)
     runs = []
     for tag, joints in members.items():
-        if set(joints) != {"psi11", "psi21"}:
+        if not {"psi11", "psi21"} <= set(joints):
             continue
-        q = np.column_stack([joints["psi11"], joints["psi21"]])
+        full = {"psi12", "psi22"} <= set(joints)
+        q = np.column_stack([joints[n] for n in (("psi11", "psi21", "psi12", "psi22") if full else ("psi11", "psi21"))])
         bad = ~np.isfinite(q).all(axis=1)
         if bad.any():
             raise RunFormatError(f"{path}{tag}: a non-finite angle at row {int(np.argmax(bad)) + 2}")
         label = path.stem + (f" {tag}" if tag else "")
-        runs.append(Run(label, str(path), t.copy(), q))
+        runs.append(Run(label, str(path), t.copy(), q[:, :2].copy(), qt=q if full else None))
     if not runs:
         raise RunFormatError(
             f"{path}: no run found -- a joint log needs a time column ({', '.join(TIME_COLUMNS)}) and psi11_rad, "
