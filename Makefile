@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 INSTALL_MINUTES := 1-3
 
-.PHONY: help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench bench-check docs check-docs first-run demo clean
+.PHONY: bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench bench-check docs check-docs first-run demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig and a drawing (writes $(OUT))"
@@ -85,9 +85,14 @@ bench-check: $(STAMP)
 	@mkdir -p out/bench
 	$(VPY) bench/run.py --check --out out/bench/results.json
 
+# The viewer's frame times in headless Chromium (bench/viewer.py), the committed record bench/viewer.json.
+bench-viewer: $(STAMP)
+	$(VPY) bench/run.py --only viewer_frames --out bench/viewer.json
+
 demo: $(STAMP)
 	$(VENV)/bin/fivebar demo --out $(OUT)
 	$(VENV)/bin/fivebar draw examples/drawings/house.dxf --true-size --out $(OUT)/drawing
+	$(VENV)/bin/fivebar view --out $(OUT)/view.html --run $(OUT)
 
 clean:
 	rm -rf $(VENV) out .pytest_cache
