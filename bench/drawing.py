@@ -1,6 +1,7 @@
 """Benchmark of `fivebar draw`: wall time of 20 s of robot time on the emulated rig.
 
-Target (issue 9): a drawing of 20 s of robot time takes <= 10 s of wall time. The lead
+Targets: a drawing of 20 s of robot time takes <= 10 s of wall time (issue 9); a sheet of
+31,751 lines is ordered in <= 10 s (issue 23, ``ordering``). The lead
 registers :func:`bench_drawing` in bench/run.py (``BENCHMARKS``). Stand-alone:
 
     python bench/drawing.py
@@ -15,6 +16,49 @@ from pathlib import Path
 
 TARGET_ROBOT_S = 20.0
 TARGET_WALL_S = 10.0
+#: Issue 23: a 31,751-line sheet (a KiCad silkscreen's size) ordered in under 10 s.
+SHEET_LINES = 31751
+TARGET_ORDER_S = 10.0
+
+
+def silkscreen_lines(n_lines=SHEET_LINES, seed=1):
+    """A synthetic silkscreen: footprint outlines (rectangles of 4 lines, 0.8-6 x 0.5-4 mm)
+    and short marks at random on a 100 x 80 mm board, in random (file) order; exactly
+    ``n_lines`` lines as [(points (2, 2) mm, closed False)]."""
+    import numpy as np
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n_lines:
+        x, y = rng.uniform(0, 100), rng.uniform(0, 80)
+        w, h = rng.uniform(0.8, 6), rng.uniform(0.5, 4)
+        pts = [(x, y), (x + w, y), (x + w, y + h), (x, y + h)]
+        for a, b in zip(pts, pts[1:] + pts[:1]):
+            out.append((np.array([a, b], float), False))
+        for _ in range(int(rng.integers(0, 4))):
+            p = np.array([x, y + h + 0.3]) + rng.uniform(0, 1.5, 2)
+            out.append((np.array([p, p + rng.uniform(-0.6, 0.6, 2)]), False))
+    return out[:n_lines]
+
+
+def bench_ordering() -> dict:
+    """Order the synthetic 31,751-line sheet (k-d tree nearest neighbour + 2-opt, 2 s budget)."""
+    from fivebar.runtime.drawing.order import apply_order, plan_order
+    lines = silkscreen_lines()
+    t0 = time.perf_counter()
+    steps, stats = plan_order(lines, start=(0.0, 0.0), join_tol=0.05)
+    apply_order(lines, steps, 0.05)
+    wall = time.perf_counter() - t0
+    return {
+        "lines": len(lines),
+        "order_wall_s": wall,
+        "two_opt_budget_s": 2.0,
+        "strokes_after_joining": stats["strokes"],
+        "travel_file_order_mm": stats["travel_file_order"],
+        "travel_nearest_neighbour_mm": stats["travel_nearest_neighbour"],
+        "travel_after_two_opt_mm": stats["travel"],
+        "target_order_s": TARGET_ORDER_S,
+        "meets_target": bool(wall <= TARGET_ORDER_S),
+    }
 
 
 def bench_drawing() -> dict:
@@ -55,6 +99,7 @@ def bench_drawing() -> dict:
         "target_wall_s_for_20_s_robot": TARGET_WALL_S,
         "meets_target": bool((t2 - t0) * TARGET_ROBOT_S / robot_s <= TARGET_WALL_S),
         "samples": int(len(trace.t)),
+        "ordering": bench_ordering(),
     }
 
 

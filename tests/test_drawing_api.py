@@ -55,6 +55,9 @@ def test_outputs_contract_and_traced_path_within_targets(drawn):
     assert summary["transform"]["scale"] == pytest.approx(1e-3)    # true size: mm -> m
     assert summary["path_length_m"] == pytest.approx(4 * SIDE * 1e-3, rel=1e-9)
     assert summary["not_drawn"] == {"TEXT": 1}
+    o = summary["ordering"]
+    assert o["curves"] == 4 and o["strokes"] == 1                       # the four sides joined
+    assert o["travel_planned_m"] <= o["travel_file_order_m"] + 1e-12
     with open(out / "trace.csv") as fh:
         rows = list(csv.reader(fh))
     assert tuple(rows[0]) == TRACE_COLUMNS

@@ -3,7 +3,7 @@
     from fivebar.runtime.drawing import draw
     result = draw("examples/drawings/house.dxf", out="out/house", true_size=True)
 
-Modules: :mod:`.dxf` (reading with ezdxf), :mod:`.fit` (the usable workspace and the
+Modules: :mod:`.dxf` (reading with ezdxf), :mod:`.order` (stroke order, k-d tree + 2-opt), :mod:`.fit` (the usable workspace and the
 largest fit), :mod:`.trajectory` (time law, joint set-points, drive check), :mod:`.client`
 (the HIL client streaming set-points), :mod:`.evaluate` (traced path vs drawing),
 :mod:`.preview` (figures), :mod:`.api` (the pipeline), :mod:`.cli` (``fivebar draw``),
@@ -17,6 +17,7 @@ _WHERE = {
     "Drawing": "dxf", "DrawingError": "dxf", "DrawingWarning": "dxf", "flatten": "dxf", "order_strokes": "dxf",
     "read_dxf": "dxf", "DEFAULT_CONDITIONING": "defaults", "Transform": "fit", "fit_drawing": "fit",
     "usable": "fit", "Limits": "trajectory", "Plan": "trajectory", "plan": "trajectory", "stream": "client",
+    "plan_order": "order", "apply_order": "order",
 }
 
 __all__ = sorted(_WHERE)

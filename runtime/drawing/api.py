@@ -29,14 +29,16 @@ from pathlib import Path
 import numpy as np
 
 from .defaults import DEFAULT_TOLERANCE
-from .dxf import DrawingError, DrawingWarning, flatten, order_strokes, read_dxf
+from .dxf import DrawingError, DrawingWarning, flatten, read_dxf
 from .fit import board_joint_limits, DEFAULT_CONDITIONING, Transform, fit_drawing
+from .order import apply_order, plan_order, travel_length
 from .trajectory import Limits, plan as make_plan
 
 __all__ = ["DrawResult", "DrawingRunError", "prepare", "draw", "DEFAULT_TOLERANCE", "SUMMARY_KEYS", "TRACE_COLUMNS"]
 
 TRACE_COLUMNS = ("t", "x_target", "y_target", "x", "y", "pen")
-SUMMARY_KEYS = ("transform", "max_tracking_error_mm", "rms_tracking_error_mm", "duration_s", "path_length_m", "limits")
+SUMMARY_KEYS = ("transform", "max_tracking_error_mm", "rms_tracking_error_mm", "duration_s", "path_length_m", "limits",
+                "ordering")
 
 
 class DrawingRunError(DrawingError):
@@ -84,28 +86,52 @@ def _scale_m_per_unit(drawing, scale, true_size):
 
 
 def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAULT_CONDITIONING, rotation=0.0,
-            scale=None, true_size=False, sheet=True):
+            scale=None, true_size=False, sheet=True, order_budget_s=2.0, start_q=None, progress=None):
     """Read, flatten at ``tolerance`` (m, at the final size), order and fit a DXF drawing.
 
     ``scale``: size factor (1 = true size from $INSUNITS; unitless drawings are taken in
     millimetres); ``true_size``: the same as scale 1 but refused for unitless drawings;
     neither: the largest scale that fits. ``sheet``: keep the drawing's convex hull usable
-    too (see :func:`fit_drawing`). Returns (drawing, strokes_m, transform, fit info).
+    too (see :func:`fit_drawing`). The strokes are ordered once (:mod:`.order`: from the
+    robot's start pose, ``start_q`` default the calibration pose, 2-opt bounded by
+    ``order_budget_s`` s). Returns (drawing, strokes_m, transform, fit info); the info
+    holds ``ordering`` (travel in m as in the file, after nearest neighbour, after 2-opt).
     """
     if not (np.isfinite(tolerance) and tolerance > 0):
         raise DrawingError(f"chord tolerance must be > 0 m, got {tolerance!r}")
+    say = progress or (lambda msg: None)
+    t0 = time.perf_counter()
     drawing = read_dxf(dxf_path)
+    say(f"read {len(drawing.paths)} curves in {time.perf_counter() - t0:.1f} s")
     requested = _scale_m_per_unit(drawing, scale, true_size)
-    # Flatten at the tolerance divided by the scale; the fit's scale depends a little on
-    # the flattening, so iterate until the flattening is at least as fine as asked.
-    s_flat = requested
-    if s_flat is None or rotation == "auto":
-        rough = order_strokes(flatten(drawing, drawing.extent * 1e-3))
-        rough_fit = fit_drawing(robot, _path_with_travels(rough), min_conditioning, rotation, sheet=sheet)[0]
-        rotation = rough_fit.rotation_rad  # "auto" is decided once, on the rough flattening
-        s_flat = s_flat or rough_fit.scale
+    start_q = robot.parameters.calibration_pose if start_q is None else start_q
+    start_xy = robot.tool_position(np.asarray(start_q, float))
+    # A rough flattening, ordered quickly from the drawing's corner, gives a first
+    # placement; that maps the robot's start point into the drawing, from where the order
+    # is planned once. The fit's scale depends a little on the flattening, so flatten again
+    # (keeping the order) until the flattening is at least as fine as asked.
+    rough = flatten(drawing, drawing.extent * 1e-3)
+    if sheet:
+        # Straight travels stay in the convex hull, which the fit keeps usable anyway: the
+        # file's order places the drawing as well as any other.
+        rough_path = _path_with_travels([p for p, _ in rough])
+    else:
+        steps0, _ = plan_order(rough, budget_s=0.0)
+        rough_path = _path_with_travels(apply_order(rough, steps0, 1e-6 * drawing.extent))
+    rough_fit = fit_drawing(robot, rough_path, min_conditioning, rotation, scale=requested, sheet=sheet)[0]
+    rotation = rough_fit.rotation_rad  # "auto" is decided once, on the rough flattening
+    s_flat = requested or rough_fit.scale
+    t1 = time.perf_counter()
+    start_units = rough_fit.invert(start_xy)
+    steps, ostats = plan_order(rough, start=start_units, join_tol=tolerance / s_flat, budget_s=order_budget_s)
+    say(f"ordered {len(rough)} curves into {ostats['strokes']} strokes in {time.perf_counter() - t1:.1f} s")
     for _ in range(4):
-        strokes = order_strokes(flatten(drawing, tolerance / s_flat))
+        flat = flatten(drawing, tolerance / s_flat)
+        if len(flat) != len(rough):  # a curve degenerate at one flattening only: order this one
+            steps, ostats = plan_order(flat, start=start_units, join_tol=tolerance / s_flat,
+                                       budget_s=order_budget_s)
+            rough = flat
+        strokes = apply_order(flat, steps, tolerance / s_flat)
         tr, info = fit_drawing(robot, _path_with_travels(strokes), min_conditioning, rotation, scale=requested,
                                sheet=sheet)
         if requested is not None or tr.scale <= s_flat * 1.0005:
@@ -113,6 +139,14 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
         s_flat = tr.scale
     info["chord_tolerance_m"] = float(tolerance * tr.scale / s_flat)
     strokes_m = [tr.apply(s) for s in strokes]
+    info["ordering"] = {
+        "travel_file_order_m": ostats["travel_file_order"] * tr.scale,
+        "travel_nearest_neighbour_m": ostats["travel_nearest_neighbour"] * tr.scale,
+        "travel_planned_m": travel_length(strokes_m, start_xy),
+        "curves": ostats["strokes_in"], "strokes": len(strokes_m), "two_opt_s": ostats["two_opt_s"],
+        "wall_s": time.perf_counter() - t1,
+    }
+    say(f"fitted at {tr.scale:.4g} m/unit in {time.perf_counter() - t0:.1f} s")
     return drawing, strokes_m, tr, info
 
 
@@ -226,6 +260,7 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             "controller": trace.controller,
             "largest_scale": info["largest_scale"],
             "strokes": len(strokes_m),
+            "ordering": info["ordering"],
             "samples": int(n),
             "sample_rate_hz": float(1.0 / plan.dt),
             "max_feedforward_V": np.abs(plan.volts_ff).max(axis=0).tolist(),

@@ -280,58 +280,10 @@ def flatten(drawing: Drawing, distance: float) -> list[tuple[np.ndarray, bool]]:
     return out
 
 
-def order_strokes(strokes, start=None, join_tol: float | None = None) -> list[np.ndarray]:
-    """Order strokes to keep pen-up travel short, joining those that meet end to start.
-
-    Greedy nearest neighbour from ``start`` (default: the lower-left corner of the
-    drawing): each next stroke is the one with an end (or, for a closed stroke, any
-    vertex) nearest to the pen; open strokes may be reversed, closed ones start at their
-    nearest vertex. A stroke that starts within ``join_tol`` of where the last ended is
-    appended to it (no travel).
-
-    Parameters
-    ----------
-    strokes : list of (points (n, 2), closed)
-    start : (2,), optional
-    join_tol : float, optional
-        Default 1e-6 of the drawing's extent.
-
-    Returns
-    -------
-    list of (n, 2) arrays, each one continuous pen-down stroke.
-    """
-    strokes = [(np.asarray(p, float), bool(c)) for p, c in strokes]
-    if not strokes:
-        return []
-    allp = np.concatenate([p for p, _ in strokes])
-    extent = float(np.hypot(*np.ptp(allp, axis=0))) or 1.0
-    join_tol = 1e-6 * extent if join_tol is None else join_tol
-    pen = allp.min(axis=0) if start is None else np.asarray(start, float)
-    left = list(range(len(strokes)))
-    out = []
-    while left:
-        best = None
-        for k in left:
-            pts, closed = strokes[k]
-            if closed:
-                d = np.hypot(*(pts[:-1] - pen).T)
-                j = int(np.argmin(d))
-                cand = (d[j], k, ("rot", j))
-            else:
-                d0, d1 = np.hypot(*(pts[0] - pen)), np.hypot(*(pts[-1] - pen))
-                cand = (d0, k, ("fwd", 0)) if d0 <= d1 else (d1, k, ("rev", 0))
-            if best is None or cand[0] < best[0]:
-                best = cand
-        dist, k, (how, j) = best
-        pts, closed = strokes[k]
-        if how == "rev":
-            pts = pts[::-1]
-        elif how == "rot" and j:
-            pts = np.concatenate([pts[j:-1], pts[:j + 1]])
-        left.remove(k)
-        if out and dist <= join_tol:
-            out[-1] = np.concatenate([out[-1], pts[1:]])
-        else:
-            out.append(pts.copy())
-        pen = pts[-1]
-    return out
+def order_strokes(strokes, start=None, join_tol: float | None = None, budget_s: float = 2.0) -> list[np.ndarray]:
+    """Order and join strokes [(points (n, 2), closed)] to keep pen-up travel short: see
+    :func:`fivebar.runtime.drawing.order.order_strokes` (k-d tree nearest neighbour from
+    ``start``, default the lower-left corner, then 2-opt; strokes meeting within
+    ``join_tol``, default 1e-6 of the extent, joined). Returns a list of (n, 2) arrays."""
+    from .order import order_strokes as _order
+    return _order(strokes, start, join_tol, budget_s)

@@ -52,6 +52,12 @@ class Transform:
         R = np.array([[c, -s], [s, c]])
         return self.scale * np.asarray(pts, float) @ R.T + np.asarray(self.offset_m, float)
 
+    def invert(self, pts_m) -> np.ndarray:
+        """(..., 2) metres -> (..., 2) drawing units (the inverse of :meth:`apply`)."""
+        c, s = np.cos(self.rotation_rad), np.sin(self.rotation_rad)
+        R = np.array([[c, -s], [s, c]])
+        return (np.asarray(pts_m, float) - np.asarray(self.offset_m, float)) @ R / self.scale
+
     def as_dict(self) -> dict:
         return {"scale": float(self.scale), "rotation_rad": float(self.rotation_rad),
                 "offset_m": [float(self.offset_m[0]), float(self.offset_m[1])]}
@@ -126,8 +132,9 @@ def densify(polyline, spacing: float) -> np.ndarray:
         return p.copy()
     seg = np.diff(p, axis=0)
     n = np.maximum(1, np.ceil(np.hypot(*seg.T) / spacing).astype(int))
-    parts = [p[i] + np.outer(np.arange(n[i]) / n[i], seg[i]) for i in range(len(seg))]
-    return np.concatenate(parts + [p[-1:]])
+    k = np.repeat(np.arange(len(seg)), n)
+    frac = (np.arange(len(k)) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+    return np.concatenate([p[k] + frac[:, None] * seg[k], p[-1:]])
 
 
 def workspace_grid(robot, step: float, min_conditioning: float = DEFAULT_CONDITIONING, joint_limits="description",
@@ -166,7 +173,12 @@ def _component(xs, ys, ok, point):
 
 
 def _feasible_offsets(ok, cells):
-    """Offsets o (grid cells) with ok[o + c] for every c in ``cells`` (k, 2) [row, col]."""
+    """Offsets o (grid cells) with ok[o + c] for every c in ``cells`` (k, 2) [row, col].
+
+    The count of unusable cells under the shape's footprint at every offset is a
+    correlation of the unusable raster with the footprint, computed by FFT
+    (``scipy.signal.correlate``), O(N log N) in the raster size whatever the number of
+    cells; few cells are intersected directly."""
     ny, nx = ok.shape
     r0, c0 = cells.min(axis=0)
     r1, c1 = cells.max(axis=0)
@@ -174,9 +186,18 @@ def _feasible_offsets(ok, cells):
         return None
     # Offsets o with o + c inside the grid for all c: rows -r0 .. ny-1-r1.
     H, W = ny - (r1 - r0), nx - (c1 - c0)
-    acc = np.ones((H, W), bool)
-    for r, c in cells:
-        acc &= ok[r - r0:r - r0 + H, c - c0:c - c0 + W]
+    if len(cells) <= 32:
+        acc = np.ones((H, W), bool)
+        for r, c in cells:
+            acc &= ok[r - r0:r - r0 + H, c - c0:c - c0 + W]
+            if not acc.any():
+                return None
+    else:
+        from scipy.signal import correlate
+        foot = np.zeros((r1 - r0 + 1, c1 - c0 + 1))
+        foot[cells[:, 0] - r0, cells[:, 1] - c0] = 1.0
+        bad = correlate((~ok).astype(float), foot, mode="valid", method="fft")
+        acc = bad < 0.5
         if not acc.any():
             return None
     return acc, (-r0, -c0)
@@ -187,12 +208,21 @@ def _rot(theta):
     return np.array([[c, -s], [s, c]])
 
 
+def _unique_cells(cells):
+    """The distinct rows of an (n, 2) int array, by marking a raster (no sort)."""
+    lo = cells.min(axis=0)
+    span = cells.max(axis=0) - lo + 1
+    mark = np.zeros(tuple(span), bool)
+    mark[cells[:, 0] - lo[0], cells[:, 1] - lo[1]] = True
+    return np.argwhere(mark) + lo
+
+
 def _place(grid, shape_pts, scale, theta):
     """Best offset (m) for the shape at this scale and rotation on the grid, or None."""
     xs, ys, ok = grid
     h = xs[1] - xs[0]
     local = scale * shape_pts @ _rot(theta).T
-    cells = np.unique(np.round(local[:, ::-1] / h).astype(int), axis=0)  # [row (y), col (x)]
+    cells = _unique_cells(np.round(local[:, ::-1] / h).astype(int))  # [row (y), col (x)]
     res = _feasible_offsets(ok, cells)
     if res is None:
         return None
@@ -214,9 +244,10 @@ def check_placement(robot, tool_path_m, min_conditioning=DEFAULT_CONDITIONING, s
 
 def _largest_scale(grid, shape_pts, theta, lo, hi, rel_tol):
     best = None
-    if _place(grid, shape_pts, lo, theta) is None:
+    first = _place(grid, shape_pts, lo, theta)
+    if first is None:
         return None
-    best = (lo, _place(grid, shape_pts, lo, theta))
+    best = (lo, first)
     while hi / lo - 1 > rel_tol:
         mid = np.sqrt(lo * hi)
         pl = _place(grid, shape_pts, mid, theta)
