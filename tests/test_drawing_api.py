@@ -23,7 +23,7 @@ def square_dxf(tmp_path_factory):
     pts = [(0, 0), (SIDE, 0), (SIDE, SIDE), (0, SIDE)]
     for a, b in zip(pts, pts[1:] + pts[:1]):
         msp.add_line(a, b)
-    msp.add_text("label")
+    msp.add_xline((0, 0), (1, 0))          # not drawable: reported
     doc.saveas(path)
     return path
 
@@ -54,7 +54,7 @@ def test_outputs_contract_and_traced_path_within_targets(drawn):
     assert set(summary["transform"]) == {"scale", "rotation_rad", "offset_m"}
     assert summary["transform"]["scale"] == pytest.approx(1e-3)    # true size: mm -> m
     assert summary["path_length_m"] == pytest.approx(4 * SIDE * 1e-3, rel=1e-9)
-    assert summary["not_drawn"] == {"TEXT": 1}
+    assert summary["not_drawn"] == {"XLINE": 1}
     o = summary["ordering"]
     assert o["curves"] == 4 and o["strokes"] == 1                       # the four sides joined
     assert o["travel_planned_m"] <= o["travel_file_order_m"] + 1e-12
@@ -108,7 +108,7 @@ def test_bad_input(tmp_path, square_dxf, capsys):
     assert "corrupt DXF" in _fails(["draw", str(garbage), "--out", str(out)], capsys)
     text_only = tmp_path / "text.dxf"
     doc = ezdxf.new("R2010", setup=False)
-    doc.modelspace().add_text("no curves")
+    doc.modelspace().add_xline((0, 0), (1, 0))
     doc.saveas(text_only)
     assert "nothing drawable" in _fails(["draw", str(text_only), "--out", str(out)], capsys)
     assert "largest scale" in _fails(["draw", str(square_dxf), "--scale", "40", "--out", str(out)], capsys)
@@ -145,7 +145,7 @@ def test_chord_tolerance_holds_at_the_final_size(tmp_path):
 
 def test_preview_only_api(square_dxf):
     from fivebar.runtime.drawing import draw
-    with pytest.warns(UserWarning, match="1 TEXT"):
+    with pytest.warns(UserWarning, match="1 XLINE"):
         result = draw(square_dxf, controller=None, scale=2.0)     # no rig, no files
     assert result.out is None and result.trace.controller.startswith("none")
     assert result.transform.scale == pytest.approx(2e-3)

@@ -113,14 +113,14 @@ def test_non_uniform_insert_makes_an_ellipse(tmp_path):
 def test_undrawable_entities_listed_by_type_and_count(tmp_path):
     def build(doc, msp):
         msp.add_line((0, 0), (1, 0))
-        msp.add_text("a")
-        msp.add_text("b")
-        msp.add_hatch().paths.add_polyline_path([(0, 0), (1, 0), (1, 1)])
+        msp.add_xline((0, 0), (1, 0))          # infinite: nothing a pen can draw
+        msp.add_xline((0, 0), (0, 1))
+        msp.add_ray((0, 0), (1, 1))
         msp.add_line((0, 0, 0), (1, 1, 5))  # leaves the XY plane
     with pytest.warns(DrawingWarning) as rec:
         d = read_dxf(_save(tmp_path, build))
     text = str(rec[0].message)
-    assert "2 TEXT" in text and "1 HATCH" in text and "1 LINE (not in the XY plane)" in text
+    assert "2 XLINE" in text and "1 RAY" in text and "1 LINE (not in the XY plane)" in text
     assert len(d.paths) == 1
 
 
@@ -137,7 +137,7 @@ def test_bad_files_refused(tmp_path):
     with pytest.raises(DrawingError, match="nothing drawable"):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DrawingWarning)
-            read_dxf(_save(tmp_path, lambda doc, msp: msp.add_text("only text"), "text.dxf"))
+            read_dxf(_save(tmp_path, lambda doc, msp: msp.add_xline((0, 0), (1, 0)), "xline.dxf"))
     with pytest.raises(DrawingError, match="cannot read"):
         read_dxf(tmp_path / "missing.dxf")
 

@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .defaults import DEFAULT_TOLERANCE
+from .defaults import DEFAULT_PEN_WIDTH, DEFAULT_TOLERANCE
 from .dxf import DrawingError, DrawingWarning, flatten, read_dxf
 from .fit import board_joint_limits, DEFAULT_CONDITIONING, Transform, fit_drawing
-from .order import apply_order, plan_order, travel_length
+from .order import apply_order, plan_order, plan_passes, travel_length
 from .trajectory import Limits, plan as make_plan
 
 __all__ = ["DrawResult", "DrawingRunError", "prepare", "draw", "DEFAULT_TOLERANCE", "SUMMARY_KEYS", "TRACE_COLUMNS"]
@@ -85,8 +85,60 @@ def _scale_m_per_unit(drawing, scale, true_size):
     return float(scale) * (drawing.unit_to_m if drawing.unit_to_m is not None else 1e-3)
 
 
+@dataclass(frozen=True)
+class Content:
+    """What of the file is drawn, and how (see :func:`.dxf.read_dxf` and :func:`.dxf.flatten`).
+
+    layers, exclude_layers : layer name patterns to draw / leave out (None: all)
+    hidden_layers : also draw layers that are OFF, frozen or not plotted
+    text : draw text in the single-stroke font
+    fill : cover HATCH / SOLID / TRACE areas with parallel strokes ``pen_width`` apart
+    pen_width : m at the final size (fill spacing, size of a POINT's dot), default 0.5 mm
+    outlier_guard : leave out a few entities far from the rest (reported)
+    crop : (x0, y0, x1, y1) drawing units, or None
+    passes : None, "layer" or "color": order (and draw) each layer / colour as its own pass
+    min_dash_period : m, a line type's pattern is stretched to at least this period at the final size
+    """
+
+    layers: tuple | None = None
+    exclude_layers: tuple | None = None
+    hidden_layers: bool = False
+    text: bool = True
+    fill: bool = False
+    pen_width: float = DEFAULT_PEN_WIDTH
+    outlier_guard: bool = True
+    crop: tuple | None = None
+    passes: str | None = None
+    min_dash_period: float = 1e-3
+
+    def __post_init__(self):
+        if not (np.isfinite(self.pen_width) and self.pen_width > 0):
+            raise DrawingError(f"pen width must be a number > 0 m, got {self.pen_width!r}")
+        if self.passes not in (None, "layer", "color"):
+            raise DrawingError(f"passes must be 'layer' or 'color', got {self.passes!r}")
+
+
+def _dash_splitter(infos, scale, min_period):
+    """split(index, points) cutting curves with a line type by their pattern (stretched to at least
+    ``min_period`` m at ``scale`` m/unit), or None when no curve has one."""
+    from .select import dash
+    if not any(i.pattern for i in infos):
+        return None, 0
+
+    def pattern(i):
+        pat = np.asarray(infos[i].pattern, float)
+        period = pat.sum() * scale
+        return pat * (min_period / period) if period < min_period else pat
+
+    def split(i, pts):
+        return dash(pts, pattern(i)) if infos[i].pattern else (pts,)
+
+    return split, sum(1 for i in infos if i.pattern and sum(i.pattern) * scale < min_period)
+
+
 def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAULT_CONDITIONING, rotation=0.0,
-            scale=None, true_size=False, sheet=True, order_budget_s=2.0, start_q=None, progress=None):
+            scale=None, true_size=False, sheet=True, order_budget_s=2.0, start_q=None, progress=None,
+            content: Content | None = None):
     """Read, flatten at ``tolerance`` (m, at the final size), order and fit a DXF drawing.
 
     ``scale``: size factor (1 = true size from $INSUNITS; unitless drawings are taken in
@@ -94,23 +146,33 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
     neither: the largest scale that fits. ``sheet``: keep the drawing's convex hull usable
     too (see :func:`fit_drawing`). The strokes are ordered once (:mod:`.order`: from the
     robot's start pose, ``start_q`` default the calibration pose, 2-opt bounded by
-    ``order_budget_s`` s). Returns (drawing, strokes_m, transform, fit info); the info
-    holds ``ordering`` (travel in m as in the file, after nearest neighbour, after 2-opt).
+    ``order_budget_s`` s). ``content``: what is drawn (:class:`Content`). Returns (drawing,
+    strokes_m, transform, fit info); the info holds ``ordering`` (travel in m as in the
+    file, after nearest neighbour, after 2-opt; the passes).
     """
     if not (np.isfinite(tolerance) and tolerance > 0):
         raise DrawingError(f"chord tolerance must be > 0 m, got {tolerance!r}")
+    content = content or Content()
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
-    drawing = read_dxf(dxf_path)
+    drawing = read_dxf(dxf_path, layers=content.layers, exclude_layers=content.exclude_layers,
+                       hidden_layers=content.hidden_layers, text=content.text, outlier_guard=content.outlier_guard,
+                       crop=content.crop)
     say(f"read {len(drawing.paths)} curves in {time.perf_counter() - t0:.1f} s")
     requested = _scale_m_per_unit(drawing, scale, true_size)
     start_q = robot.parameters.calibration_pose if start_q is None else start_q
     start_xy = robot.tool_position(np.asarray(start_q, float))
-    # A rough flattening, ordered quickly from the drawing's corner, gives a first
-    # placement; that maps the robot's start point into the drawing, from where the order
-    # is planned once. The fit's scale depends a little on the flattening, so flatten again
-    # (keeping the order) until the flattening is at least as fine as asked.
-    rough = flatten(drawing, drawing.extent * 1e-3)
+
+    def flat_at(s):
+        return flatten(drawing, tolerance / s, pen_width=content.pen_width / s, fill=content.fill, with_info=True)
+
+    # A rough flattening gives a first placement; that maps the robot's start point into
+    # the drawing, from where the order is planned once. The fit's scale depends a little
+    # on the flattening, so flatten again (keeping the order) until the flattening is at
+    # least as fine as asked.
+    s_rough = requested or (robot.parameters.a12 / drawing.extent)
+    rough, _ = flatten(drawing, drawing.extent * 1e-3, pen_width=content.pen_width / s_rough,
+                       fill=content.fill, with_info=True)
     if sheet:
         # Straight travels stay in the convex hull, which the fit keeps usable anyway: the
         # file's order places the drawing as well as any other.
@@ -121,17 +183,23 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
     rough_fit = fit_drawing(robot, rough_path, min_conditioning, rotation, scale=requested, sheet=sheet)[0]
     rotation = rough_fit.rotation_rad  # "auto" is decided once, on the rough flattening
     s_flat = requested or rough_fit.scale
-    t1 = time.perf_counter()
     start_units = rough_fit.invert(start_xy)
-    steps, ostats = plan_order(rough, start=start_units, join_tol=tolerance / s_flat, budget_s=order_budget_s)
-    say(f"ordered {len(rough)} curves into {ostats['strokes']} strokes in {time.perf_counter() - t1:.1f} s")
+    steps = passes = None
     for _ in range(4):
-        flat = flatten(drawing, tolerance / s_flat)
-        if len(flat) != len(rough):  # a curve degenerate at one flattening only: order this one
-            steps, ostats = plan_order(flat, start=start_units, join_tol=tolerance / s_flat,
-                                       budget_s=order_budget_s)
-            rough = flat
-        strokes = apply_order(flat, steps, tolerance / s_flat)
+        flat, infos = flat_at(s_flat)
+        if steps is None or len(flat) != n_ordered:  # (a curve degenerate at one flattening only)
+            t1 = time.perf_counter()
+            if content.passes:
+                keys = [i.layer if content.passes == "layer" else i.color for i in infos]
+                steps, ostats, passes = plan_passes(flat, keys, start_units, tolerance / s_flat, order_budget_s)
+            else:
+                steps, ostats = plan_order(flat, start=start_units, join_tol=tolerance / s_flat,
+                                           budget_s=order_budget_s)
+            n_ordered = len(flat)
+            t_order = time.perf_counter() - t1
+            say(f"ordered {len(flat)} curves into {ostats['strokes']} strokes in {t_order:.1f} s")
+        split, n_stretched = _dash_splitter(infos, s_flat, content.min_dash_period)
+        strokes = apply_order(flat, steps, tolerance / s_flat, split)
         tr, info = fit_drawing(robot, _path_with_travels(strokes), min_conditioning, rotation, scale=requested,
                                sheet=sheet)
         if requested is not None or tr.scale <= s_flat * 1.0005:
@@ -144,8 +212,13 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
         "travel_nearest_neighbour_m": ostats["travel_nearest_neighbour"] * tr.scale,
         "travel_planned_m": travel_length(strokes_m, start_xy),
         "curves": ostats["strokes_in"], "strokes": len(strokes_m), "two_opt_s": ostats["two_opt_s"],
-        "wall_s": time.perf_counter() - t1,
+        "wall_s": t_order,
     }
+    if passes:
+        info["ordering"]["passes"] = [{"key": p["key"], "curves": p["curves"]} for p in passes]
+    if n_stretched:
+        drawing.notes.append(f"{n_stretched} curves' line-type patterns were finer than "
+                             f"{content.min_dash_period * 1e3:g} mm at the final size: stretched to it")
     say(f"fitted at {tr.scale:.4g} m/unit in {time.perf_counter() - t0:.1f} s")
     return drawing, strokes_m, tr, info
 
@@ -163,18 +236,27 @@ def _check_out(out: Path) -> Path:
     return tmp
 
 
+#: Every file a run may write into ``out``: those this run did not write are removed from
+#: it, so that no stale output of an earlier run (a GIF, a trace) is left beside new ones.
+OUTPUT_FILES = ("summary.json", "trace.csv", "drawing.png", "drawing.gif")
+
+
 def _commit(tmp: Path, out: Path):
     if not out.exists():
         os.replace(tmp, out)
         return
+    written = {f.name for f in tmp.iterdir()}
     for f in tmp.iterdir():
         os.replace(f, out / f.name)
+    for name in OUTPUT_FILES:
+        if name not in written and (out / name).is_file():
+            (out / name).unlink()
     tmp.rmdir()
 
 
 def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid+ff", min_conditioning=DEFAULT_CONDITIONING,
          rotation=0.0, scale=None, true_size=False, tolerance=DEFAULT_TOLERANCE, gif=True, gif_frames=60,
-         hil_module=None, sheet=True) -> DrawResult:
+         hil_module=None, sheet=True, content: Content | None = None, progress=None) -> DrawResult:
     """Read ``dxf_path``, fit it, plan it and draw it on the (emulated) rig; write ``out``.
 
     Parameters
@@ -196,6 +278,10 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
     sheet : bool
         Keep the drawing's convex hull in the usable workspace too (default), so that it
         never encloses the base; False fits the path alone.
+    content : Content, optional
+        What of the file is drawn (layers, text, fills, pen width, outliers, crop, passes).
+    progress : callable(str), optional
+        Told what is happening (reading, ordering, fitting, streaming with its ETA).
 
     Raises
     ------
@@ -211,7 +297,7 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", DrawingWarning)
             drawing, strokes_m, tr, info = prepare(dxf_path, robot, tolerance, min_conditioning, rotation, scale,
-                                                   true_size, sheet)
+                                                   true_size, sheet, progress=progress, content=content)
         for w in caught:
             warnings.warn(w.message, DrawingWarning, stacklevel=2)
         kw = {}
@@ -269,6 +355,11 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             "max_drive_V": np.abs(trace.volts).max(axis=0).tolist(),
             "notes": plan.notes + drawing.notes,
             "not_drawn": dict(drawing.skipped),
+            "layers_not_drawn": dict(drawing.layers_skipped),
+            "outliers_not_drawn": dict(drawing.outliers),
+            "hints": list(drawing.hints),
+            "pen": {"lift": None, "travel_drawn": True,
+                    "note": "no pen lift configured: the travel moves are traced too (marked pen 0 in trace.csv)"},
             "insunits": drawing.insunits,
             "source": str(dxf_path),
             "failure": trace.failure,

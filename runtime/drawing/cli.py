@@ -22,9 +22,26 @@ def _rotation(text):
         raise argparse.ArgumentTypeError(f"rotation must be degrees or 'auto', got {text!r}") from None
 
 
+def _names(text):
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise argparse.ArgumentTypeError(f"expected comma-separated layer names, got {text!r}")
+    return names
+
+
+def _box(text):
+    try:
+        box = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        box = ()
+    if len(box) != 4 or not all(math.isfinite(v) for v in box) or box[2] <= box[0] or box[3] <= box[1]:
+        raise argparse.ArgumentTypeError(f"crop must be X0,Y0,X1,Y1 (drawing units, X1 > X0, Y1 > Y0), got {text!r}")
+    return box
+
+
 def register(subparsers, common_parser) -> None:
     """Add ``draw`` to the fivebar command's subparsers."""
-    from .defaults import CONTROLLERS, DEFAULT_ACCEL, DEFAULT_CONDITIONING, DEFAULT_SPEED
+    from .defaults import CONTROLLERS, DEFAULT_ACCEL, DEFAULT_CONDITIONING, DEFAULT_PEN_WIDTH, DEFAULT_SPEED
     p = subparsers.add_parser("draw", parents=[common_parser],
                               help="draw a DXF file on the emulated rig (fit, plan, stream; figures and trace)")
     p.add_argument("dxf", type=Path, help="the DXF drawing")
@@ -47,15 +64,44 @@ def register(subparsers, common_parser) -> None:
     p.add_argument("--no-sheet", action="store_true",
                    help="fit the path alone (default: its convex hull, the sheet, must be usable too)")
     p.add_argument("--no-gif", action="store_true", help="skip the animation")
+    what = p.add_argument_group("what is drawn")
+    what.add_argument("--layers", type=_names, default=None,
+                      help="only these layers (comma-separated names or shell patterns, case-insensitive)")
+    what.add_argument("--exclude-layers", type=_names, default=None, help="leave these layers out (as --layers)")
+    what.add_argument("--hidden-layers", action="store_true",
+                      help="also draw layers that are OFF, frozen or not plotted (default: left out, reported)")
+    what.add_argument("--passes", choices=("layer", "color"), default=None,
+                      help="draw each layer / colour as its own pass (ordered within the pass)")
+    what.add_argument("--no-text", action="store_true", help="leave text out (default: single-stroke font)")
+    what.add_argument("--fill", action="store_true",
+                      help="fill HATCH / SOLID / TRACE areas with parallel strokes --pen-width apart (outlines always)")
+    what.add_argument("--pen-width", type=float, default=DEFAULT_PEN_WIDTH * 1e3,
+                      help=f"pen width, mm: fill spacing and dot size (default {DEFAULT_PEN_WIDTH * 1e3:g})")
+    what.add_argument("--keep-outliers", action="store_true",
+                      help="draw entities far from the rest too (default: left out and reported, so that they "
+                           "do not decide the scale)")
+    what.add_argument("--crop", type=_box, default=None, metavar="X0,Y0,X1,Y1",
+                      help="draw only what lies in this box (drawing units; curves clipped)")
     p.set_defaults(func=cmd_draw)
+
+
+def _progress(message):
+    """Steps and the streaming progress on a terminal's stderr (a redirected stderr keeps
+    only warnings and the one-line error)."""
+    if sys.stderr.isatty():
+        end = "\r" if message.startswith("\r") else "\n"
+        print(f"  {message.lstrip(chr(13))}", end=end, file=sys.stderr, flush=True)
 
 
 def cmd_draw(args) -> int:
     from ..errors import FivebarError
     from ..robot import Robot
-    from .api import DrawingRunError, draw
+    from .api import Content, DrawingRunError, draw
     from .dxf import DrawingWarning
     try:
+        content = Content(layers=args.layers, exclude_layers=args.exclude_layers, hidden_layers=args.hidden_layers,
+                          text=not args.no_text, fill=args.fill, pen_width=args.pen_width * 1e-3,
+                          outlier_guard=not args.keep_outliers, crop=args.crop, passes=args.passes)
         robot = Robot.from_file(args.robot, backend=args.backend, model=args.model)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", DrawingWarning)
@@ -63,7 +109,7 @@ def cmd_draw(args) -> int:
                           controller=None if args.controller == "none" else args.controller,
                           min_conditioning=args.margin, rotation=args.rotation, scale=args.scale,
                           true_size=args.true_size, tolerance=args.tolerance * 1e-3, gif=not args.no_gif,
-                          sheet=not args.no_sheet)
+                          sheet=not args.no_sheet, content=content, progress=_progress)
         for w in caught:
             print(f"fivebar: warning: {w.message}", file=sys.stderr)
     except DrawingRunError as exc:

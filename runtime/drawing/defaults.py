@@ -10,3 +10,5 @@ DEFAULT_SPEED = 0.025
 DEFAULT_ACCEL = 0.25
 #: Controllers of the HIL client (the first is the default).
 CONTROLLERS = ("pid+ff", "pid", "computed-torque")
+#: Pen width (m): the spacing of fill strokes and the size of a POINT's dot: 0.5 mm.
+DEFAULT_PEN_WIDTH = 5e-4

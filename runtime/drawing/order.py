@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["Step", "plan_order", "apply_order", "travel_length", "order_strokes"]
+__all__ = ["Step", "plan_order", "plan_passes", "apply_order", "travel_length", "order_strokes"]
 
 
 @dataclass(frozen=True)
@@ -283,9 +283,10 @@ def _travel(A, B, order, reverse, start):
     return float(d + np.hypot(*(entry[0] - start)))
 
 
-def apply_order(strokes, steps, join_tol):
+def apply_order(strokes, steps, join_tol, split=None):
     """Strokes [(points, closed)] in the order ``steps``; consecutive strokes that meet
-    within ``join_tol`` are joined into one. Returns a list of (n, 2) arrays."""
+    within ``join_tol`` are joined into one. ``split(index, points)``, optional, cuts a
+    stroke (oriented as drawn) into pieces (a dash pattern). Returns a list of (n, 2) arrays."""
     out = []
     last = None
     for st in steps:
@@ -297,12 +298,40 @@ def apply_order(strokes, steps, join_tol):
             j = int(np.argmin(np.hypot(*(pts[:-1] - np.asarray(st.start)).T)))
             if j:
                 pts = np.concatenate([pts[j:-1], pts[:j + 1]])
-        if last is not None and np.hypot(*(pts[0] - last)) <= join_tol:
-            out[-1].append(pts[1:])
-        else:
-            out.append([pts])
-        last = pts[-1]
+        for piece in (split(st.index, pts) if split is not None else (pts,)):
+            if last is not None and np.hypot(*(piece[0] - last)) <= join_tol:
+                out[-1].append(piece[1:])
+            else:
+                out.append([piece])
+            last = piece[-1]
     return [np.concatenate(parts) for parts in out]
+
+
+def plan_passes(strokes, keys, start=None, join_tol=None, budget_s=2.0):
+    """Order strokes in passes: all strokes of the first key (sorted), then the next...,
+    each pass ordered by :func:`plan_order` from where the last one ended.
+
+    Returns (steps, stats summed over the passes, passes [{key, curves, first_step}])."""
+    groups = {}
+    for i, k in enumerate(keys):
+        groups.setdefault(k, []).append(i)
+    steps, passes = [], []
+    total = {"travel_file_order": 0.0, "travel_nearest_neighbour": 0.0, "travel": 0.0, "strokes_in": 0,
+             "strokes": 0, "two_opt_s": 0.0}
+    pen = start
+    names = sorted(groups, key=str)
+    for k in names:
+        idx = groups[k]
+        sub = [strokes[i] for i in idx]
+        st, stats = plan_order(sub, start=pen, join_tol=join_tol, budget_s=budget_s / len(names))
+        passes.append({"key": k, "curves": len(idx), "first_step": len(steps)})
+        steps += [Step(idx[s.index], s.reverse, s.start) for s in st]
+        for name in total:
+            total[name] += stats[name]
+        total["join_tol"] = stats["join_tol"]
+        last = apply_order(sub, st[-1:], 0.0)[-1]
+        pen = last[-1]
+    return steps, total, passes
 
 
 def order_strokes(strokes, start=None, join_tol=None, budget_s=2.0):
