@@ -238,7 +238,7 @@ def _check_out(out: Path) -> Path:
 
 #: Every file a run may write into ``out``: those this run did not write are removed from
 #: it, so that no stale output of an earlier run (a GIF, a trace) is left beside new ones.
-OUTPUT_FILES = ("summary.json", "trace.csv", "drawing.png", "drawing.gif")
+OUTPUT_FILES = ("summary.json", "trace.csv", "drawing.png", "drawing.gif", "strokes.npz")
 
 
 def _commit(tmp: Path, out: Path):
@@ -256,7 +256,8 @@ def _commit(tmp: Path, out: Path):
 
 def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid+ff", min_conditioning=DEFAULT_CONDITIONING,
          rotation=0.0, scale=None, true_size=False, tolerance=DEFAULT_TOLERANCE, gif=True, gif_frames=60,
-         hil_module=None, sheet=True, content: Content | None = None, progress=None) -> DrawResult:
+         hil_module=None, sheet=True, content: Content | None = None, progress=None, pen_lift=None,
+         resume: bool = False) -> DrawResult:
     """Read ``dxf_path``, fit it, plan it and draw it on the (emulated) rig; write ``out``.
 
     Parameters
@@ -281,7 +282,14 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
     content : Content, optional
         What of the file is drawn (layers, text, fills, pen width, outliers, crop, passes).
     progress : callable(str), optional
-        Told what is happening (reading, ordering, fitting, streaming with its ETA).
+        Told what is happening (reading, ordering, fitting, streaming with its ETA; a
+        message starting with a carriage return updates the last line).
+    pen_lift : PenLift, optional
+        A pen lift on a spare board output (:mod:`.pen`): raised on travel, its delay held
+        at every pen change. Without one the travel moves are drawn too (the summary says so).
+    resume : bool
+        Go on with an interrupted run whose outputs are in ``out``: its planned strokes
+        (``strokes.npz``) from the first one its summary does not count as completed.
 
     Raises
     ------
@@ -294,10 +302,14 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
     tmp = _check_out(Path(out)) if out is not None else None
     try:
         robot = robot or Robot.default()
+        resume_from = 0
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", DrawingWarning)
-            drawing, strokes_m, tr, info = prepare(dxf_path, robot, tolerance, min_conditioning, rotation, scale,
-                                                   true_size, sheet, progress=progress, content=content)
+            if resume:
+                drawing, strokes_m, tr, info, resume_from = _resume_state(dxf_path, out, content)
+            else:
+                drawing, strokes_m, tr, info = prepare(dxf_path, robot, tolerance, min_conditioning, rotation, scale,
+                                                       true_size, sheet, progress=progress, content=content)
         for w in caught:
             warnings.warn(w.message, DrawingWarning, stacklevel=2)
         kw = {}
@@ -309,7 +321,15 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             limits = Limits(**kw)
         except ValueError as exc:
             raise DrawingError(str(exc)) from None
-        plan = make_plan(robot, strokes_m, limits, min_conditioning=min_conditioning)
+        if resume_from >= len(strokes_m):
+            raise DrawingError(f"--resume: {out} holds a finished drawing ({resume_from} of {len(strokes_m)} strokes)")
+        all_strokes = strokes_m
+        strokes_m = strokes_m[resume_from:]
+        plan = make_plan(robot, strokes_m, limits, min_conditioning=min_conditioning,
+                         pen_delay=pen_lift.delay_s if pen_lift is not None else 0.0)
+        say = progress or (lambda msg: None)
+        say(f"planned {plan.duration:.1f} s of robot time ({len(strokes_m)} strokes"
+            + (f", resuming after {resume_from}" if resume_from else "") + ")")
         if controller is None:
             from .client import Trace
             trace = Trace(t=plan.t.copy(), q=plan.q.copy(), volts=np.zeros_like(plan.q), controller="none (preview)")
@@ -318,7 +338,18 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             from .client import stream
             if hil_module is None:
                 quarc.configure(robot=robot)
-            trace = stream(robot, plan, controller=controller, hil_module=hil_module)
+            wall_s0 = time.perf_counter()
+
+            def tick(k, n):
+                el = time.perf_counter() - wall_s0
+                eta = el * (n - k) / k
+                bar = "#" * int(30 * k / n)
+                say(f"\rdrawing [{bar:<30}] {100 * k / n:5.1f} % {k * plan.dt:7.1f} of {plan.duration:.1f} s, "
+                    f"ETA {eta:5.1f} s")
+
+            trace = stream(robot, plan, controller=controller, hil_module=hil_module, progress=tick,
+                           pen_lift=pen_lift)
+            say(f"drew {trace.t[-1]:.1f} s of robot time in {time.perf_counter() - wall_s0:.1f} s")
         from .evaluate import tracking_errors
         traced_xy = robot.tool_position(trace.q)
         n = len(trace.t)
@@ -358,13 +389,21 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             "layers_not_drawn": dict(drawing.layers_skipped),
             "outliers_not_drawn": dict(drawing.outliers),
             "hints": list(drawing.hints),
-            "pen": {"lift": None, "travel_drawn": True,
-                    "note": "no pen lift configured: the travel moves are traced too (marked pen 0 in trace.csv)"},
+            "pen": ({"lift": pen_lift.as_dict(), "travel_drawn": False,
+                     "note": f"pen lift on {pen_lift.kind} output {pen_lift.channel}: raised on travel, "
+                             f"{pen_lift.delay_s:g} s held at each pen change"} if pen_lift is not None else
+                    {"lift": None, "travel_drawn": True,
+                     "note": "no pen lift configured: the travel moves are drawn too (pen 0 in trace.csv); "
+                             "the ordering keeps them short"}),
+            "resumed_from": int(resume_from),
+            "completed_strokes": int(resume_from + _completed(plan, len(trace.t))),
+            "total_strokes": len(all_strokes),
             "insunits": drawing.insunits,
             "source": str(dxf_path),
             "failure": trace.failure,
         }
         if tmp is not None:
+            _save_strokes(tmp, all_strokes, tr, info, summary)
             _write_outputs(tmp, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames)
         summary["wall_time_s"] = time.perf_counter() - wall0
         if tmp is not None:
@@ -375,11 +414,55 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
                             errors=errors, summary=summary, out=Path(out) if out is not None else None)
         if trace.failure:
             where = f" (the trace so far is in {out})" if out is not None else ""
-            raise DrawingRunError(f"the drawing stopped: {trace.failure}{where}", result)
+            done = summary["completed_strokes"]
+            raise DrawingRunError(f"the drawing stopped: {trace.failure}{where}; {done} of {len(all_strokes)} "
+                                  f"strokes completed: the same command with --resume draws the rest", result)
         return result
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _save_strokes(folder, strokes_m, tr, info, summary):
+    """strokes.npz: the planned strokes (m), the transform and the fit's details, for --resume."""
+    meta = {"transform": tr.as_dict(), "info": {k: info[k] for k in ("chord_tolerance_m", "largest_scale", "ordering")},
+            "source": summary["source"], "completed_strokes": summary["completed_strokes"]}
+    lengths = np.array([len(s) for s in strokes_m], np.int64)
+    np.savez_compressed(folder / "strokes.npz", points=np.concatenate(strokes_m), lengths=lengths,
+                        meta=np.array(json.dumps(meta)))
+
+
+def _resume_state(dxf_path, out, content):
+    """(drawing, strokes_m, transform, info, completed strokes) of the interrupted run in ``out``."""
+    if out is None:
+        raise DrawingError("--resume needs --out: the folder of the interrupted run")
+    try:
+        data = np.load(Path(out) / "strokes.npz")
+        meta = json.loads(str(data["meta"]))
+        summary = json.loads((Path(out) / "summary.json").read_text())
+    except (OSError, KeyError, ValueError) as exc:
+        raise DrawingError(f"--resume: {out} holds no interrupted run to resume ({exc})") from None
+    if Path(meta["source"]).resolve() != Path(dxf_path).resolve():
+        raise DrawingError(f"--resume: {out} is a run of {meta['source']}, not of {dxf_path}")
+    ends = np.cumsum(data["lengths"])
+    strokes_m = np.split(data["points"], ends[:-1])
+    drawing = read_dxf(dxf_path, **({} if content is None else dict(
+        layers=content.layers, exclude_layers=content.exclude_layers, hidden_layers=content.hidden_layers,
+        text=content.text, outlier_guard=content.outlier_guard, crop=content.crop)))
+    t = meta["transform"]
+    tr = Transform(t["scale"], t["rotation_rad"], tuple(t["offset_m"]))
+    return drawing, strokes_m, tr, dict(meta["info"]), int(summary["completed_strokes"])
+
+
+def _completed(plan, n_samples) -> int:
+    """Strokes of the plan drawn to their end within the first ``n_samples`` samples."""
+    st = plan.stroke
+    if n_samples >= len(st):
+        return int(st.max()) + 1 if (st >= 0).any() else 0
+    last = np.full(int(st.max()) + 1, -1)
+    drawn = st >= 0
+    last[st[drawn]] = np.flatnonzero(drawn)          # the last sample of each stroke
+    return int(np.count_nonzero((last >= 0) & (last < n_samples - 1)))
 
 
 def _write_outputs(folder, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames):

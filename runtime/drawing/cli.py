@@ -29,6 +29,15 @@ def _names(text):
     return names
 
 
+def _pen_lift(text):
+    from .dxf import DrawingError
+    from .pen import parse_pen_lift
+    try:
+        return parse_pen_lift(text)
+    except DrawingError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _box(text):
     try:
         box = tuple(float(v) for v in text.split(","))
@@ -64,6 +73,14 @@ def register(subparsers, common_parser) -> None:
     p.add_argument("--no-sheet", action="store_true",
                    help="fit the path alone (default: its convex hull, the sheet, must be usable too)")
     p.add_argument("--no-gif", action="store_true", help="skip the animation")
+    p.add_argument("--preview", action="store_true",
+                   help="no robot: plan only; the planned drawing, its duration and the fit (drawing.png and a "
+                        "sketch in the terminal)")
+    p.add_argument("--pen-lift", type=_pen_lift, default=None, metavar="digital:CH[:DELAY] | pwm:CH[:DELAY[:UP:DOWN]]",
+                   help="a pen lift on a spare board output: raised on travel, lowered on strokes, DELAY s "
+                        "(default 0.15) held at each change; without one the travel moves are drawn too")
+    p.add_argument("--resume", action="store_true",
+                   help="go on with the interrupted run in --out, from its first stroke not completed")
     what = p.add_argument_group("what is drawn")
     what.add_argument("--layers", type=_names, default=None,
                       help="only these layers (comma-separated names or shell patterns, case-insensitive)")
@@ -106,9 +123,10 @@ def cmd_draw(args) -> int:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", DrawingWarning)
             result = draw(args.dxf, out=args.out, robot=robot, speed=args.speed * 1e-3, accel=args.accel * 1e-3,
-                          controller=None if args.controller == "none" else args.controller,
+                          controller=None if args.controller == "none" or args.preview else args.controller,
                           min_conditioning=args.margin, rotation=args.rotation, scale=args.scale,
-                          true_size=args.true_size, tolerance=args.tolerance * 1e-3, gif=not args.no_gif,
+                          true_size=args.true_size, tolerance=args.tolerance * 1e-3,
+                          gif=not (args.no_gif or args.preview), pen_lift=args.pen_lift, resume=args.resume,
                           sheet=not args.no_sheet, content=content, progress=_progress)
         for w in caught:
             print(f"fivebar: warning: {w.message}", file=sys.stderr)
@@ -124,12 +142,21 @@ def cmd_draw(args) -> int:
           f"{s['travel_length_m'] * 1e3:.1f} mm travel in {s['duration_s']:.2f} s; scale {t['scale']:.6g} m/unit, "
           f"rotation {math.degrees(t['rotation_rad']):.1f} deg, offset ({t['offset_m'][0] * 1e3:.1f}, "
           f"{t['offset_m'][1] * 1e3:.1f}) mm")
-    if s["max_tracking_error_mm"] is not None:
+    o = s["ordering"]
+    print(f"travel {o['travel_planned_m'] * 1e3:.1f} mm after ordering ({o['travel_file_order_m'] * 1e3:.1f} mm in the "
+          f"file's order); {s['pen']['note']}")
+    if args.preview:
+        from .preview import terminal_sketch
+        print(terminal_sketch(result.strokes_m, result.plan))
+        print(f"preview: {s['duration_s']:.1f} s of robot time estimated ({s['duration_s'] / 60:.1f} min) at "
+              f"{s['limits']['speed_m_s'] * 1e3:.1f} mm/s; nothing was drawn")
+    elif s["max_tracking_error_mm"] is not None:
         print(f"traced path ({s['controller']}): max {s['max_tracking_error_mm']:.3f} mm, "
               f"rms {s['rms_tracking_error_mm']:.3f} mm from the drawing")
     for note in s["notes"]:
         print(f"  {note}")
-    print(f"wrote {args.out}/summary.json, trace.csv, drawing.png" + ("" if args.no_gif else ", drawing.gif"))
+    print(f"wrote {args.out}/summary.json, trace.csv, drawing.png, strokes.npz"
+          + ("" if args.no_gif or args.preview else ", drawing.gif"))
     return 0
 
 

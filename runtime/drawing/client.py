@@ -72,7 +72,7 @@ def _feedforward_motor(robot, plan):
 
 
 def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_module=None, card_id="0",
-           velocity_cutoff=50.0) -> Trace:
+           velocity_cutoff=50.0, progress=None, pen_lift=None) -> Trace:
     """Draw ``plan`` through a HIL board; returns the encoder trace.
 
     Parameters
@@ -91,6 +91,11 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
         ``quanser.hardware`` for the real card.
     velocity_cutoff : float
         Hz, first-order filter of the encoder rate (computed torque).
+    progress : callable(k, n), optional
+        Called every 500 samples with the samples done and their number. An interrupt
+        (Ctrl-C) ends the run like a board error: the trace so far, ``failure`` saying so.
+    pen_lift : PenLift, optional
+        Its output is written at every change of ``plan.pen`` (:mod:`.pen`); up at the end.
     """
     if controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
@@ -131,6 +136,9 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     try:
         card.write_analog(channels, 2, volts)
         card.set_encoder_counts(channels, 2, np.zeros(2, dtype=np.int32))
+        if pen_lift is not None:
+            pen_lift.setup(card, getattr(hil_module, "amplifier_enable_channel", None))
+            pen_lift.write(card, bool(plan.pen[0]))
         task = card.task_create_encoder_reader(max(1, int(freq / 10)), channels, 2)
         integral = np.zeros(2)
         prev_e = np.zeros(2)
@@ -168,20 +176,31 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
             volts[:] = np.clip(u * ktt, -vmax, vmax)
             prev_e, prev_q = e, q
             card.write_analog(channels, 2, volts)
+            if pen_lift is not None and plan.pen[k] != plan.pen[k - 1]:
+                pen_lift.write(card, bool(plan.pen[k]))
             q_log[k] = q
             v_log[k] = volts
             k += 1
+            if progress is not None and k % 500 == 0:
+                progress(k, n)
         got = k
     except HILError as exc:
         failure = f"the board reported HIL error {exc.error_code}: {exc.get_error_message()}"
     except FivebarError as exc:
         # The (emulated) mechanism could not go on; keep the trace up to here.
         failure = f"the rig stopped at t = {k * dt:.3f} s: {exc}"
+    except KeyboardInterrupt:
+        failure = f"interrupted at t = {k * dt:.3f} s"
     finally:
         if task is not None:
             card.task_stop(task)
             card.task_delete(task)
         card.write_analog(channels, 2, np.zeros(2, dtype=np.float64))
+        if pen_lift is not None and failure is None:
+            try:
+                pen_lift.write(card, False)
+            except HILError:
+                pass
         card.close()
     if failure is not None:
         got = max(k, 1)

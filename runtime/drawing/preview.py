@@ -11,7 +11,7 @@ import numpy as np
 
 from ..units import m_to_mm
 
-__all__ = ["mechanism_points", "save_still", "save_animation"]
+__all__ = ["mechanism_points", "save_still", "save_animation", "terminal_sketch"]
 
 
 def mechanism_points(robot, q) -> np.ndarray:
@@ -80,11 +80,15 @@ def save_still(path, robot, strokes_m, plan, traced_xy, min_conditioning, title=
 
 
 def save_animation(path, robot, strokes_m, plan, q_traced, frames=60, fps=12):
-    """drawing.gif: the mechanism drawing it (``frames`` frames over the whole run)."""
+    """drawing.gif: the mechanism drawing it (``frames`` frames over the whole run).
+
+    The static part (the drawing, axes, labels) is rendered once by matplotlib; each frame
+    adds the ink drawn so far (accumulated on one image) and the links, drawn with PIL in
+    the axes' pixel coordinates: a frame costs milliseconds, not a matplotlib redraw."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from PIL import Image, ImageDraw
     q_traced = np.asarray(q_traced)
     idx = np.unique(np.linspace(0, len(q_traced) - 1, frames).astype(int))
     mech = mechanism_points(robot, q_traced[idx])
@@ -102,19 +106,72 @@ def save_animation(path, robot, strokes_m, plan, q_traced, frames=60, fps=12):
     ax.set_ylabel("y (mm)")
     ax.set_title("kinematic preview (fig. 41)", fontsize=9)
     fig.tight_layout()
-    chain1, = ax.plot([], [], "-o", color="0.3", lw=2, ms=3)
-    chain2, = ax.plot([], [], "-o", color="0.3", lw=2, ms=3)
-    ink, = ax.plot([], [], color="tab:red", lw=1)
-    pen = plan.pen[:len(tool)]
+    fig.canvas.draw()
+    background = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    height = background.shape[0]
 
-    def update(f):
-        p = m_to_mm(mech[f])
-        chain1.set_data(p[[0, 1, 2], 0], p[[0, 1, 2], 1])
-        chain2.set_data(p[[3, 4, 5], 0], p[[3, 4, 5], 1])
-        k = idx[f] + 1
-        ink.set_data(tool[:k, 0], np.where(pen[:k] == 1, tool[:k, 1], np.nan))
-        return chain1, chain2, ink
+    def pixels(xy_mm):
+        d = ax.transData.transform(xy_mm)
+        return np.stack([d[:, 0], height - d[:, 1]], -1)
 
-    anim = FuncAnimation(fig, update, frames=len(idx), blit=False)
-    anim.save(str(path), writer=PillowWriter(fps=fps))
+    tool_px = pixels(tool)
+    mech_px = pixels(m_to_mm(mech.reshape(-1, 2))).reshape(mech.shape)
     plt.close(fig)
+    pen = plan.pen[:len(tool)]
+    ink = Image.fromarray(background)
+    ink_draw = ImageDraw.Draw(ink)
+    images = []
+    done = 0
+    for f, k in enumerate(idx):
+        # The ink between the last frame and this one, pen-down runs only.
+        seg = np.arange(done, k)
+        down = seg[(pen[seg] == 1) & (pen[np.minimum(seg + 1, len(pen) - 1)] == 1)]
+        if len(down):
+            breaks = np.flatnonzero(np.diff(down) > 1) + 1
+            for run in np.split(down, breaks):
+                pts = tool_px[np.append(run, run[-1] + 1)]
+                ink_draw.line([tuple(p) for p in pts], fill=(214, 39, 40), width=1)
+        done = max(done, int(k))
+        frame = ink.copy()
+        d = ImageDraw.Draw(frame)
+        p = mech_px[f]
+        for chain in ((0, 1, 2), (3, 4, 5)):
+            pts = [tuple(p[i]) for i in chain]
+            d.line(pts, fill=(77, 77, 77), width=3)
+            for x, y in pts:
+                d.ellipse([x - 2.5, y - 2.5, x + 2.5, y + 2.5], fill=(77, 77, 77))
+        images.append(frame.convert("P", palette=Image.ADAPTIVE, colors=64))
+    images[0].save(str(path), save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+
+
+def terminal_sketch(strokes_m, plan=None, width=72, height=None) -> str:
+    """The planned drawing as Unicode braille (2 x 4 dots a character), ``width`` characters
+    wide, for the terminal: strokes as dots, travel moves left out."""
+    allp = np.concatenate(strokes_m)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    span = np.maximum(hi - lo, 1e-12)
+    W = 2 * width
+    # Terminal cells are about twice as tall as wide: 4 dots down per 2 across keeps the aspect.
+    H = height * 4 if height else max(4, int(round(W * span[1] / span[0])) if span[0] > 0 else 40)
+    H = min(H, 4 * 24)
+    k = min((W - 1) / span[0] if span[0] > 0 else np.inf, (H - 1) / span[1] if span[1] > 0 else np.inf)
+    from .fit import densify
+    grid = np.zeros((H, W), bool)
+    for s in strokes_m:
+        d = densify(s, 0.5 / k)
+        c = np.clip(np.round((d[:, 0] - lo[0]) * k).astype(int), 0, W - 1)
+        r = np.clip(H - 1 - np.round((d[:, 1] - lo[1]) * k).astype(int), 0, H - 1)
+        grid[r, c] = True
+    bits = ((0, 0, 0x01), (1, 0, 0x02), (2, 0, 0x04), (0, 1, 0x08), (1, 1, 0x10), (2, 1, 0x20), (3, 0, 0x40),
+            (3, 1, 0x80))
+    rows = []
+    for r0 in range(0, H, 4):
+        line = []
+        for c0 in range(0, W, 2):
+            code = 0
+            for dr, dc, b in bits:
+                if r0 + dr < H and c0 + dc < W and grid[r0 + dr, c0 + dc]:
+                    code |= b
+            line.append(chr(0x2800 + code))
+        rows.append("".join(line).rstrip("\u2800"))
+    return "\n".join(rows)

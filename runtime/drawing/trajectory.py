@@ -220,22 +220,33 @@ def _sample_move(pts, speed, accel, delta, dt, t0):
     return times, xy, t0 + n * dt
 
 
-def time_parametrise(moves, limits: Limits, dt: float, settle: float = 0.1):
+def time_parametrise(moves, limits: Limits, dt: float, settle: float = 0.1, pen_delay: float = 0.0):
     """Moves -> samples (t (n,), xy (n, 2), pen (n,), stroke (n,)) every ``dt`` s.
 
     The first sample (t = 0) is the start point; each move ends at rest on its last point
     (the remainder of the last sample period is spent there); ``settle`` s of holding at
-    the end.
+    the end. With ``pen_delay`` (s, a pen lift) the tool holds still that long at every
+    change of the pen, the samples already marked with the new pen state (the pen moves
+    while the tool waits).
     """
     t_list, xy_list, pen_list, st_list = [np.zeros(1)], [moves[0][0][:1]], [np.array([moves[0][1]])], \
         [np.array([moves[0][2]])]
     t_end = 0.0
+    n_delay = int(round(pen_delay / dt)) if pen_delay > 0 else 0
+    pen_now = moves[0][1]
     for pts, pen, idx in moves:
         keep = np.ones(len(pts), bool)
         keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > 1e-12
         pts = pts[keep]
         if len(pts) < 2:
             continue
+        if n_delay and pen != pen_now:
+            t_list.append(t_end + dt * np.arange(1, n_delay + 1))
+            xy_list.append(np.repeat(pts[:1], n_delay, 0))
+            pen_list.append(np.full(n_delay, pen))
+            st_list.append(np.full(n_delay, idx))
+            t_end += n_delay * dt
+        pen_now = pen
         # Continue on the sample grid: the move starts when the last one ended.
         times, xy, t_end_new = _sample_move(pts, limits.speed, limits.accel, limits.junction_deviation, dt, t_end)
         t_end = t_end_new
@@ -316,7 +327,7 @@ def drive_check(robot, tau, headroom):
 
 
 def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, min_conditioning=DEFAULT_CONDITIONING,
-         settle: float = 0.1) -> Plan:
+         settle: float = 0.1, pen_delay: float = 0.0) -> Plan:
     """Time-parametrise, turn into joint set-points and check against the drive.
 
     ``start_q``: start pose (rad), default the description's calibration pose (where the
@@ -324,6 +335,7 @@ def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, 
     acceleration x k^2, k = 0.8 per try, at most 15 tries) until the drive check passes;
     refused with a DrawingError saying which joint needs what when it fails even at
     ``limits.min_speed``, or at once when friction alone is over the motors' rating.
+    ``pen_delay``: s held at every pen change (a pen lift, see :mod:`.pen`).
     """
     P = robot.parameters
     limits = limits or Limits()
@@ -342,7 +354,7 @@ def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, 
     asked = limits
     while True:
         lim = replace(asked, speed=asked.speed * k, accel=asked.accel * k * k)
-        t, xy, pen, stroke = time_parametrise(moves, lim, dt, settle)
+        t, xy, pen, stroke = time_parametrise(moves, lim, dt, settle, pen_delay)
         q, qd, qdd, qt = joint_setpoints(robot, xy, dt, start_q)
         cond = conditioning(qt)
         if np.any(cond < 0.5 * min_conditioning):
