@@ -48,7 +48,7 @@ def _square_distance(p):
 def test_outputs_contract_and_traced_path_within_targets(drawn):
     status, out = drawn
     assert status == 0
-    assert sorted(p.name for p in out.iterdir()) == ["drawing.png", "summary.json", "trace.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["drawing.png", "strokes.npz", "summary.json", "trace.csv"]
     summary = json.loads((out / "summary.json").read_text())
     assert set(SUMMARY_KEYS) <= set(summary)
     assert set(summary["transform"]) == {"scale", "rotation_rad", "offset_m"}
