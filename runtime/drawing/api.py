@@ -29,15 +29,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .defaults import DEFAULT_TOLERANCE
-from .dxf import DrawingError, DrawingWarning, flatten, order_strokes, read_dxf
+from .defaults import DEFAULT_PEN_WIDTH, DEFAULT_TOLERANCE
+from .dxf import DrawingError, DrawingWarning, flatten, read_dxf
 from .fit import board_joint_limits, DEFAULT_CONDITIONING, Transform, fit_drawing
+from .order import apply_order, plan_order, plan_passes, travel_length
 from .trajectory import Limits, plan as make_plan
 
 __all__ = ["DrawResult", "DrawingRunError", "prepare", "draw", "DEFAULT_TOLERANCE", "SUMMARY_KEYS", "TRACE_COLUMNS"]
 
 TRACE_COLUMNS = ("t", "x_target", "y_target", "x", "y", "pen")
-SUMMARY_KEYS = ("transform", "max_tracking_error_mm", "rms_tracking_error_mm", "duration_s", "path_length_m", "limits")
+SUMMARY_KEYS = ("transform", "max_tracking_error_mm", "rms_tracking_error_mm", "duration_s", "path_length_m", "limits",
+                "ordering")
 
 
 class DrawingRunError(DrawingError):
@@ -84,29 +86,121 @@ def _scale_m_per_unit(drawing, scale, true_size):
     return float(scale) * (drawing.unit_to_m if drawing.unit_to_m is not None else 1e-3)
 
 
+@dataclass(frozen=True)
+class Content:
+    """What of the file is drawn, and how (see :func:`.dxf.read_dxf` and :func:`.dxf.flatten`).
+
+    layers, exclude_layers : layer name patterns to draw / leave out (None: all)
+    hidden_layers : also draw layers that are OFF, frozen or not plotted
+    text : draw text in the single-stroke font
+    fill : cover HATCH / SOLID / TRACE areas with parallel strokes ``pen_width`` apart
+    pen_width : m at the final size (fill spacing, size of a POINT's dot), default 0.5 mm
+    outlier_guard : leave out a few entities far from the rest (reported)
+    crop : (x0, y0, x1, y1) drawing units, or None
+    passes : None, "layer" or "color": order (and draw) each layer / colour as its own pass
+    min_dash_period : m, a line type's pattern is stretched to at least this period at the final size
+    """
+
+    layers: tuple | None = None
+    exclude_layers: tuple | None = None
+    hidden_layers: bool = False
+    text: bool = True
+    fill: bool = False
+    pen_width: float = DEFAULT_PEN_WIDTH
+    outlier_guard: bool = True
+    crop: tuple | None = None
+    passes: str | None = None
+    min_dash_period: float = 1e-3
+
+    def __post_init__(self):
+        if not (np.isfinite(self.pen_width) and self.pen_width > 0):
+            raise DrawingError(f"pen width must be a number > 0 m, got {self.pen_width!r}")
+        if self.passes not in (None, "layer", "color"):
+            raise DrawingError(f"passes must be 'layer' or 'color', got {self.passes!r}")
+
+
+def _dash_splitter(infos, scale, min_period):
+    """split(index, points) cutting curves with a line type by their pattern (stretched to at least
+    ``min_period`` m at ``scale`` m/unit), or None when no curve has one."""
+    from .select import dash
+    if not any(i.pattern for i in infos):
+        return None, 0
+
+    def pattern(i):
+        pat = np.asarray(infos[i].pattern, float)
+        period = pat.sum() * scale
+        return pat * (min_period / period) if period < min_period else pat
+
+    def split(i, pts):
+        return dash(pts, pattern(i)) if infos[i].pattern else (pts,)
+
+    return split, sum(1 for i in infos if i.pattern and sum(i.pattern) * scale < min_period)
+
+
 def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAULT_CONDITIONING, rotation=0.0,
-            scale=None, true_size=False, sheet=True):
+            scale=None, true_size=False, sheet=True, order_budget_s=2.0, start_q=None, progress=None,
+            content: Content | None = None):
     """Read, flatten at ``tolerance`` (m, at the final size), order and fit a DXF drawing.
 
     ``scale``: size factor (1 = true size from $INSUNITS; unitless drawings are taken in
     millimetres); ``true_size``: the same as scale 1 but refused for unitless drawings;
     neither: the largest scale that fits. ``sheet``: keep the drawing's convex hull usable
-    too (see :func:`fit_drawing`). Returns (drawing, strokes_m, transform, fit info).
+    too (see :func:`fit_drawing`). The strokes are ordered once (:mod:`.order`: from the
+    robot's start pose, ``start_q`` default the calibration pose, 2-opt bounded by
+    ``order_budget_s`` s). ``content``: what is drawn (:class:`Content`). Returns (drawing,
+    strokes_m, transform, fit info); the info holds ``ordering`` (travel in m as in the
+    file, after nearest neighbour, after 2-opt; the passes).
     """
     if not (np.isfinite(tolerance) and tolerance > 0):
         raise DrawingError(f"chord tolerance must be > 0 m, got {tolerance!r}")
-    drawing = read_dxf(dxf_path)
+    content = content or Content()
+    say = progress or (lambda msg: None)
+    t0 = time.perf_counter()
+    drawing = read_dxf(dxf_path, layers=content.layers, exclude_layers=content.exclude_layers,
+                       hidden_layers=content.hidden_layers, text=content.text, outlier_guard=content.outlier_guard,
+                       crop=content.crop)
+    say(f"read {len(drawing.paths)} curves in {time.perf_counter() - t0:.1f} s")
     requested = _scale_m_per_unit(drawing, scale, true_size)
-    # Flatten at the tolerance divided by the scale; the fit's scale depends a little on
-    # the flattening, so iterate until the flattening is at least as fine as asked.
-    s_flat = requested
-    if s_flat is None or rotation == "auto":
-        rough = order_strokes(flatten(drawing, drawing.extent * 1e-3))
-        rough_fit = fit_drawing(robot, _path_with_travels(rough), min_conditioning, rotation, sheet=sheet)[0]
-        rotation = rough_fit.rotation_rad  # "auto" is decided once, on the rough flattening
-        s_flat = s_flat or rough_fit.scale
+    start_q = robot.parameters.calibration_pose if start_q is None else start_q
+    start_xy = robot.tool_position(np.asarray(start_q, float))
+
+    def flat_at(s):
+        return flatten(drawing, tolerance / s, pen_width=content.pen_width / s, fill=content.fill, with_info=True)
+
+    # A rough flattening gives a first placement; that maps the robot's start point into
+    # the drawing, from where the order is planned once. The fit's scale depends a little
+    # on the flattening, so flatten again (keeping the order) until the flattening is at
+    # least as fine as asked.
+    s_rough = requested or (robot.parameters.a12 / drawing.extent)
+    rough, _ = flatten(drawing, drawing.extent * 1e-3, pen_width=content.pen_width / s_rough,
+                       fill=content.fill, with_info=True)
+    if sheet:
+        # Straight travels stay in the convex hull, which the fit keeps usable anyway: the
+        # file's order places the drawing as well as any other.
+        rough_path = _path_with_travels([p for p, _ in rough])
+    else:
+        steps0, _ = plan_order(rough, budget_s=0.0)
+        rough_path = _path_with_travels(apply_order(rough, steps0, 1e-6 * drawing.extent))
+    rough_fit = fit_drawing(robot, rough_path, min_conditioning, rotation, scale=requested, sheet=sheet)[0]
+    rotation = rough_fit.rotation_rad  # "auto" is decided once, on the rough flattening
+    s_flat = requested or rough_fit.scale
+    start_units = rough_fit.invert(start_xy)
+    steps = passes = None
     for _ in range(4):
-        strokes = order_strokes(flatten(drawing, tolerance / s_flat))
+        flat, infos = flat_at(s_flat)
+        if steps is None or len(flat) != n_ordered:  # (a curve degenerate at one flattening only)
+            t1 = time.perf_counter()
+            if content.passes:
+                keys = [i.layer if content.passes == "layer" else i.color for i in infos]
+                steps, ostats, passes = plan_passes(flat, keys, start_units, tolerance / s_flat, order_budget_s)
+            else:
+                steps, ostats = plan_order(flat, start=start_units, join_tol=tolerance / s_flat,
+                                           budget_s=order_budget_s)
+            n_ordered = len(flat)
+            t_order = time.perf_counter() - t1
+            say(f"ordered {len(flat)} curves into {ostats['strokes']} strokes in {t_order:.1f} s")
+        split, n_stretched = _dash_splitter(infos, s_flat, content.min_dash_period)
+        strokes = apply_order(flat, steps, tolerance / s_flat, split)
         tr, info = fit_drawing(robot, _path_with_travels(strokes), min_conditioning, rotation, scale=requested,
                                sheet=sheet)
         if requested is not None or tr.scale <= s_flat * 1.0005:
@@ -114,6 +208,19 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
         s_flat = tr.scale
     info["chord_tolerance_m"] = float(tolerance * tr.scale / s_flat)
     strokes_m = [tr.apply(s) for s in strokes]
+    info["ordering"] = {
+        "travel_file_order_m": ostats["travel_file_order"] * tr.scale,
+        "travel_nearest_neighbour_m": ostats["travel_nearest_neighbour"] * tr.scale,
+        "travel_planned_m": travel_length(strokes_m, start_xy),
+        "curves": ostats["strokes_in"], "strokes": len(strokes_m), "two_opt_s": ostats["two_opt_s"],
+        "wall_s": t_order,
+    }
+    if passes:
+        info["ordering"]["passes"] = [{"key": p["key"], "curves": p["curves"]} for p in passes]
+    if n_stretched:
+        drawing.notes.append(f"{n_stretched} curves' line-type patterns were finer than "
+                             f"{content.min_dash_period * 1e3:g} mm at the final size: stretched to it")
+    say(f"fitted at {tr.scale:.4g} m/unit in {time.perf_counter() - t0:.1f} s")
     return drawing, strokes_m, tr, info
 
 
@@ -130,18 +237,28 @@ def _check_out(out: Path) -> Path:
     return tmp
 
 
+#: Every file a run may write into ``out``: those this run did not write are removed from
+#: it, so that no stale output of an earlier run (a GIF, a trace) is left beside new ones.
+OUTPUT_FILES = ("summary.json", "trace.csv", "drawing.png", "drawing.gif", "strokes.npz")
+
+
 def _commit(tmp: Path, out: Path):
     if not out.exists():
         os.replace(tmp, out)
         return
+    written = {f.name for f in tmp.iterdir()}
     for f in tmp.iterdir():
         os.replace(f, out / f.name)
+    for name in OUTPUT_FILES:
+        if name not in written and (out / name).is_file():
+            (out / name).unlink()
     tmp.rmdir()
 
 
 def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid+ff", min_conditioning=DEFAULT_CONDITIONING,
          rotation=0.0, scale=None, true_size=False, tolerance=DEFAULT_TOLERANCE, gif=True, gif_frames=60,
-         hil_module=None, sheet=True) -> DrawResult:
+         hil_module=None, sheet=True, content: Content | None = None, progress=None, pen_lift=None,
+         resume: bool = False) -> DrawResult:
     """Read ``dxf_path``, fit it, plan it and draw it on the (emulated) rig; write ``out``.
 
     Parameters
@@ -163,6 +280,17 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
     sheet : bool
         Keep the drawing's convex hull in the usable workspace too (default), so that it
         never encloses the base; False fits the path alone.
+    content : Content, optional
+        What of the file is drawn (layers, text, fills, pen width, outliers, crop, passes).
+    progress : callable(str), optional
+        Told what is happening (reading, ordering, fitting, streaming with its ETA; a
+        message starting with a carriage return updates the last line).
+    pen_lift : PenLift, optional
+        A pen lift on a spare board output (:mod:`.pen`): raised on travel, its delay held
+        at every pen change. Without one the travel moves are drawn too (the summary says so).
+    resume : bool
+        Go on with an interrupted run whose outputs are in ``out``: its planned strokes
+        (``strokes.npz``) from the first one its summary does not count as completed.
 
     Raises
     ------
@@ -175,10 +303,14 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
     tmp = _check_out(Path(out)) if out is not None else None
     try:
         robot = robot or Robot.default()
+        resume_from = 0
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", DrawingWarning)
-            drawing, strokes_m, tr, info = prepare(dxf_path, robot, tolerance, min_conditioning, rotation, scale,
-                                                   true_size, sheet)
+            if resume:
+                drawing, strokes_m, tr, info, resume_from = _resume_state(dxf_path, out, content)
+            else:
+                drawing, strokes_m, tr, info = prepare(dxf_path, robot, tolerance, min_conditioning, rotation, scale,
+                                                       true_size, sheet, progress=progress, content=content)
         for w in caught:
             warnings.warn(w.message, DrawingWarning, stacklevel=2)
         kw = {}
@@ -190,10 +322,15 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             limits = Limits(**kw)
         except ValueError as exc:
             raise DrawingError(str(exc)) from None
-        plan = make_plan(robot, strokes_m, limits, min_conditioning=min_conditioning)
-        print(f"fivebar: drawing: {len(strokes_m)} strokes planned, {plan.duration:.1f} s of robot time; "
-              + ("previewing the plan..." if controller is None else "streaming it through the emulated board..."),
-              file=sys.stderr, flush=True)
+        if resume_from >= len(strokes_m):
+            raise DrawingError(f"--resume: {out} holds a finished drawing ({resume_from} of {len(strokes_m)} strokes)")
+        all_strokes = strokes_m
+        strokes_m = strokes_m[resume_from:]
+        plan = make_plan(robot, strokes_m, limits, min_conditioning=min_conditioning,
+                         pen_delay=pen_lift.delay_s if pen_lift is not None else 0.0)
+        say = progress or (lambda msg: None)
+        say(f"planned {plan.duration:.1f} s of robot time ({len(strokes_m)} strokes"
+            + (f", resuming after {resume_from}" if resume_from else "") + ")")
         if controller is None:
             from .client import Trace
             trace = Trace(t=plan.t.copy(), q=plan.q.copy(), volts=np.zeros_like(plan.q), controller="none (preview)")
@@ -202,7 +339,18 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             from .client import stream
             if hil_module is None:
                 quarc.configure(robot=robot)
-            trace = stream(robot, plan, controller=controller, hil_module=hil_module)
+            wall_s0 = time.perf_counter()
+
+            def tick(k, n):
+                el = time.perf_counter() - wall_s0
+                eta = el * (n - k) / k
+                bar = "#" * int(30 * k / n)
+                say(f"\rdrawing [{bar:<30}] {100 * k / n:5.1f} % {k * plan.dt:7.1f} of {plan.duration:.1f} s, "
+                    f"ETA {eta:5.1f} s")
+
+            trace = stream(robot, plan, controller=controller, hil_module=hil_module, progress=tick,
+                           pen_lift=pen_lift)
+            say(f"drew {trace.t[-1]:.1f} s of robot time in {time.perf_counter() - wall_s0:.1f} s")
         from .evaluate import tracking_errors
         traced_xy = robot.tool_position(trace.q)
         n = len(trace.t)
@@ -230,6 +378,7 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             "controller": trace.controller,
             "largest_scale": info["largest_scale"],
             "strokes": len(strokes_m),
+            "ordering": info["ordering"],
             "samples": int(n),
             "sample_rate_hz": float(1.0 / plan.dt),
             "max_feedforward_V": np.abs(plan.volts_ff).max(axis=0).tolist(),
@@ -238,13 +387,26 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             "max_drive_V": np.abs(trace.volts).max(axis=0).tolist(),
             "notes": plan.notes + drawing.notes,
             "not_drawn": dict(drawing.skipped),
+            "layers_not_drawn": dict(drawing.layers_skipped),
+            "outliers_not_drawn": dict(drawing.outliers),
+            "hints": list(drawing.hints),
+            "pen": ({"lift": pen_lift.as_dict(), "travel_drawn": False,
+                     "note": f"pen lift on {pen_lift.kind} output {pen_lift.channel}: raised on travel, "
+                             f"{pen_lift.delay_s:g} s held at each pen change"} if pen_lift is not None else
+                    {"lift": None, "travel_drawn": True,
+                     "note": "no pen lift configured: the travel moves are drawn too (pen 0 in trace.csv); "
+                             "the ordering keeps them short"}),
+            "resumed_from": int(resume_from),
+            "completed_strokes": int(resume_from + _completed(plan, len(trace.t))),
+            "total_strokes": len(all_strokes),
             "insunits": drawing.insunits,
             "source": str(dxf_path),
             "failure": trace.failure,
         }
         if tmp is not None:
-            print(f"fivebar: drawing: traced in {time.perf_counter() - wall0:.1f} s; writing drawing.png"
-                  + (" and the drawing.gif animation..." if gif else "..."), file=sys.stderr, flush=True)
+            _save_strokes(tmp, all_strokes, tr, info, summary)
+            say(f"traced in {time.perf_counter() - wall0:.1f} s; writing drawing.png"
+                + (" and the drawing.gif animation" if gif else ""))
             _write_outputs(tmp, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames)
         summary["wall_time_s"] = time.perf_counter() - wall0
         if tmp is not None:
@@ -255,11 +417,55 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
                             errors=errors, summary=summary, out=Path(out) if out is not None else None)
         if trace.failure:
             where = f" (the trace so far is in {out})" if out is not None else ""
-            raise DrawingRunError(f"the drawing stopped: {trace.failure}{where}", result)
+            done = summary["completed_strokes"]
+            raise DrawingRunError(f"the drawing stopped: {trace.failure}{where}; {done} of {len(all_strokes)} "
+                                  f"strokes completed: the same command with --resume draws the rest", result)
         return result
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _save_strokes(folder, strokes_m, tr, info, summary):
+    """strokes.npz: the planned strokes (m), the transform and the fit's details, for --resume."""
+    meta = {"transform": tr.as_dict(), "info": {k: info[k] for k in ("chord_tolerance_m", "largest_scale", "ordering")},
+            "source": summary["source"], "completed_strokes": summary["completed_strokes"]}
+    lengths = np.array([len(s) for s in strokes_m], np.int64)
+    np.savez_compressed(folder / "strokes.npz", points=np.concatenate(strokes_m), lengths=lengths,
+                        meta=np.array(json.dumps(meta)))
+
+
+def _resume_state(dxf_path, out, content):
+    """(drawing, strokes_m, transform, info, completed strokes) of the interrupted run in ``out``."""
+    if out is None:
+        raise DrawingError("--resume needs --out: the folder of the interrupted run")
+    try:
+        data = np.load(Path(out) / "strokes.npz")
+        meta = json.loads(str(data["meta"]))
+        summary = json.loads((Path(out) / "summary.json").read_text())
+    except (OSError, KeyError, ValueError) as exc:
+        raise DrawingError(f"--resume: {out} holds no interrupted run to resume ({exc})") from None
+    if Path(meta["source"]).resolve() != Path(dxf_path).resolve():
+        raise DrawingError(f"--resume: {out} is a run of {meta['source']}, not of {dxf_path}")
+    ends = np.cumsum(data["lengths"])
+    strokes_m = np.split(data["points"], ends[:-1])
+    drawing = read_dxf(dxf_path, **({} if content is None else dict(
+        layers=content.layers, exclude_layers=content.exclude_layers, hidden_layers=content.hidden_layers,
+        text=content.text, outlier_guard=content.outlier_guard, crop=content.crop)))
+    t = meta["transform"]
+    tr = Transform(t["scale"], t["rotation_rad"], tuple(t["offset_m"]))
+    return drawing, strokes_m, tr, dict(meta["info"]), int(summary["completed_strokes"])
+
+
+def _completed(plan, n_samples) -> int:
+    """Strokes of the plan drawn to their end within the first ``n_samples`` samples."""
+    st = plan.stroke
+    if n_samples >= len(st):
+        return int(st.max()) + 1 if (st >= 0).any() else 0
+    last = np.full(int(st.max()) + 1, -1)
+    drawn = st >= 0
+    last[st[drawn]] = np.flatnonzero(drawn)          # the last sample of each stroke
+    return int(np.count_nonzero((last >= 0) & (last < n_samples - 1)))
 
 
 def _write_outputs(folder, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames):
