@@ -32,10 +32,14 @@ from .codegen import compile_module, extended_data, function_data, render
 from .dynamics import VARIANTS
 from .functions import extended_parameters, model_functions
 from .kinematics import STATUS
+from .laws import LAWS, law_data
+from .loop_abi import abi_data
 from .matlab import matlab_files
 from .outputs import write_or_check
 
 PREFIX = "fivebar"
+#: The laws' symbols under the MATLAB functions' own names (pid_step.m: fixed-size 2x1 gains).
+MATLAB_NAMES = {"kp": "gp", "ki": "gi", "kd": "gd", "cutoff": "derivative_cutoff"}
 
 
 def _progress(quiet: bool, start: float, text: str) -> None:
@@ -70,6 +74,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
         "run_status_codes": sorted(RUN_STATUS.items(), key=lambda kv: kv[1]),
         "n_params": len(PARAMETER_ORDER),
         "nonfinite": STATUS["nonfinite"],
+        "laws": [law_data(law, MATLAB_NAMES) for law in LAWS],
     }
     out: dict[str, str] = {}
     rows = []
@@ -98,13 +103,17 @@ def generate(quiet: bool = False) -> dict[str, str]:
         out[f"{base}.h"] = render("c_header.h.j2", lead="//", guard=f"{prefix.upper()}_MODEL_H", **data)
         out[f"{base}.c"] = render("c_source.c.j2", lead="//", header_name=f"{base}.h", **data)
         # The closed loop (RK4, rig, controllers) over this variant's kernels, one translation unit.
-        out[f"{variant}_loop.c"] = render("loop.c.j2", lead="//", model_c=f"{base}.c",
+        out[f"{variant}_loop.c"] = render("loop.c.j2", lead="//", model_c=f"{base}.c", abi=abi_data(prefix),
                                           **dict(data, title=f"fivebar {variant} closed loop"))
         _progress(quiet, start, f"printing matlab/{variant}_*.m")
         matlab_common = dict(common, default_parameters=[repr(v) for v in params.vector()],
                              default_source=f"robots/{default_description_path().name}")
         out.update(matlab_files(compiled + _extension_function(variant), variant, matlab_common, render, params,
                                 DEFAULT_SINGULAR_TOL))
+    # The loop's interface on the Python side (one file; the structs are the same for every variant).
+    out["laws.py"] = render("laws.py.j2", lead="#", **dict(common, variant="all", title="fivebar closed-loop laws"))
+    out["loop_abi.py"] = render("loop_abi.py.j2", lead="#", abi=abi_data("{prefix}"),
+                                **dict(common, variant="all", title="fivebar closed-loop interface"))
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
                                extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",

@@ -20,7 +20,9 @@ __all__ = ["input_files", "inputs_hash", "file_hash", "MODEL_TEMPLATES", "SHARED
 
 #: The templates that render the model files and the closed loop (not templates/errata.md.j2).
 MODEL_TEMPLATES = (
-    "c_header.h.j2", "c_source.c.j2", "header_comment.j2", "loop.c.j2", "matlab_computed_torque.m.j2",
+    "c_header.h.j2", "c_source.c.j2", "header_comment.j2", "laws.c.j2", "laws.py.j2", "loop.c.j2", "loop_abi.c.j2",
+    "loop_abi.py.j2",
+    "matlab_computed_torque.m.j2",
     "matlab_default_parameters.m.j2", "matlab_function.m.j2", "matlab_pid_step.m.j2", "numpy_module.py.j2",
     "opcount.md.j2",
 )

@@ -13,11 +13,18 @@ All are batched: gains and set-points broadcast against a leading batch shape.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from fivebar.generated import laws
 
 from .robot import Robot
 
-__all__ = ["PID", "ModelBased", "joint_setpoint"]
+__all__ = ["PID", "ModelBased", "joint_setpoint", "DERIVATIVE_CUTOFF"]
+
+#: Cut-off (Hz) of the PID's derivative filter by default.
+DERIVATIVE_CUTOFF = 200.0
 
 
 def _default_drive() -> dict:
@@ -58,7 +65,7 @@ class PID:
     """
 
     def __init__(self, kp, ki, kd, dt: float, torque_to_voltage: float | None = None, v_limit: float | None = None,
-                 derivative_cutoff: float | None = 200.0):
+                 derivative_cutoff: float | None = DERIVATIVE_CUTOFF):
         self.kp, self.ki, self.kd = (np.asarray(g, float) for g in (kp, ki, kd))
         for name, g in (("kp", self.kp), ("ki", self.ki), ("kd", self.kd)):
             if np.any(~np.isfinite(g)) or np.any(g < 0):
@@ -72,7 +79,7 @@ class PID:
         self.v_limit = float(default["dac_range"] if v_limit is None else v_limit)
         if not (np.isfinite(self.ktt) and self.ktt > 0 and np.isfinite(self.v_limit) and self.v_limit > 0):
             raise ValueError(f"torque_to_voltage and v_limit must be positive, got {self.ktt!r}, {self.v_limit!r}")
-        self.alpha = 1.0 if derivative_cutoff is None else 1.0 - np.exp(-2 * np.pi * derivative_cutoff * dt)
+        self.alpha = float(laws.filter_coefficient(math.inf if derivative_cutoff is None else derivative_cutoff, dt))
         self.integral = None
         self.prev_error = None
         self.d_filtered = None
@@ -95,16 +102,12 @@ class PID:
             self.integral = np.zeros_like(e)
             self.prev_error = e.copy()
             self.d_filtered = np.zeros_like(e)
-        raw_d = (e - self.prev_error) / self.dt
-        self.d_filtered = self.d_filtered + self.alpha * (raw_d - self.d_filtered)
+        # The law (filtered derivative, conditional integration per joint) is generated
+        # (derive/laws.py), the same as the C loop's and MATLAB's pid_step.
+        u, self.integral, self.d_filtered = laws.pid_step(e, self.prev_error, self.integral, self.d_filtered, self.kp,
+                                                          self.ki, self.kd, 0.0, self.dt, self.alpha,
+                                                          self.v_limit / self.ktt)
         self.prev_error = e
-        trial = self.integral + e * self.dt
-        u = self.kp * e + self.ki * trial + self.kd * self.d_filtered
-        limit = self.v_limit / self.ktt
-        # Conditional integration: do not integrate further into saturation.
-        winding = (np.abs(u) > limit) & (np.sign(e) == np.sign(u))
-        self.integral = np.where(winding, self.integral, trial)
-        u = self.kp * e + self.ki * self.integral + self.kd * self.d_filtered
         return u
 
     def volts(self, setpoint, q) -> np.ndarray:

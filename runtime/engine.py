@@ -15,17 +15,13 @@ import numpy as np
 
 from fivebar.contract import STATUS
 
-from .errors import STATUS_ERRORS, NonFiniteError
+from fivebar.generated import loop_abi as ABI
+
+from .errors import STATUS_ERRORS, BackendError, ConfigurationError, NonFiniteError
 from .simulate import (ENERGY_ATOL, ENERGY_RTOL, SimulationError, StepRejectedError, Trajectory, log_steps,
                        single_run_log)
 
 __all__ = ["c_loop_engine", "c_rig_engine", "LoopEngine", "CRigEngine"]
-
-_D = ctypes.c_double
-_L = ctypes.c_long
-_I = ctypes.c_int
-_P = ctypes.c_void_p
-
 
 def _ptr(a: np.ndarray) -> int:
     return a.ctypes.data
@@ -38,42 +34,66 @@ def _c64(a, shape=None) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
+def _layout_labels() -> list[str]:
+    labels = []
+    for name, struct in ABI.STRUCTS.items():
+        labels.append(f"sizeof {name}")
+        labels += [f"{name}.{field}" for field in ABI.FIELD_ORDER[name]]
+    return labels
+
+
+def check_layout(lib, prefix: str) -> None:
+    """Refuse a library whose loop structs differ from generated/loop_abi.py (BackendError):
+    the sizes and offsets it reports against the ones the declaration gives here."""
+    fn = getattr(lib, f"{prefix}_loop_layout", None)
+    if fn is None:
+        raise BackendError(f"the compiled library has no {prefix}_loop_layout: it was not made from the "
+                           "generated loop of these sources")
+    fn.restype = ctypes.c_long
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_long]
+    try:
+        want = ABI.layout()
+    except AttributeError as exc:  # a field of the list without its declaration
+        raise BackendError(f"generated/loop_abi.py does not declare every field of the loop's structs ({exc}): "
+                           "run `make regenerate`") from None
+    buf = (ctypes.c_long * len(want))()
+    n = int(fn(buf, len(want)))
+    got = list(buf)
+    if n != len(want) or got != want:
+        labels = _layout_labels()
+        k = next((i for i, (g, w) in enumerate(zip(got, want)) if g != w), min(n, len(want)))
+        what = f"{labels[k]}: library {got[k]}, declared {want[k]}" if k < len(want) else f"{n} entries, declared {len(want)}"
+        raise BackendError(f"the compiled loop's struct layout differs from generated/loop_abi.py ({what}): "
+                           "the library and the declaration were not made from the same field list "
+                           "(derive/loop_abi.py); run `make regenerate` and clear the compile cache")
+
+
 class LoopEngine:
-    """The loop functions of one robot's C library."""
+    """The loop functions of one robot's C library (each takes a few struct pointers)."""
 
     def __init__(self, robot):
         backend = robot._backend
         self.robot = robot
         prefix = f"fivebar_{robot.model}"
         lib = backend._lib
-        self._ideal = getattr(lib, f"{prefix}_ideal_run")
-        self._ideal.restype = _L
-        self._ideal.argtypes = [_L, _P, _D, _D, _I, _I, _D, _D, _L, _L, _L, _P, _P, _P, _P, _P, _P, _P,
-                                _I, _D, _D, _P, _P, _P, _P, _P, _P]
-        self._rig_step = getattr(lib, f"{prefix}_rig_step")
-        self._rig_step.restype = None
-        self._rig_step.argtypes = [_L, _P, _D, _D, _I, _D, _D, _D, _D, _D, _D, _D, _I, _P, _D, _I, _L,
-                                   _P, _P, _P, _P, _P, _P, _P, _P, _P, _P]
-        run_args = ([_L, _P, _D, _D, _I, _D, _D, _D, _D, _D, _D, _D, _I, _P, _D, _I, _D, _D, _D, _D]
-                    + [_P] * 11 + [_I, _P, _P, _P, _D, _D, _D, _D, _P, _D, _D, _L, _L, _P] + [_P] * 5)
+        check_layout(lib, prefix)
+        fns = {}
+        for name, (restype, argtypes) in ABI.ENTRY_POINTS.items():
+            fn = getattr(lib, f"{prefix}_{name}")
+            fn.restype, fn.argtypes = restype, argtypes
+            fns[name] = fn
+        self._ideal, self._rig_step, self._rig_run = fns["ideal_run"], fns["rig_step"], fns["rig_run"]
+        # The same loop across lanes of runs (PID only): what batches use.
+        self._rig_run_lanes = fns["rig_run_lanes"]
         # Rig.step is called once per sample by HIL clients: through cffi when it is there
-        # (far cheaper per call than ctypes for 27 arguments).
+        # (cheaper per call than ctypes).
         self._rig_step_ffi = None
+        self._ffi = None
         ffi = getattr(backend, "_ffi", None)
         if ffi is not None:
-            ffi.cdef(f"void {prefix}_rig_step(long, const double *, double, double, int, double, double, double, double, "
-                     "double, double, double, int, const double *, double, int, long, double *, double *, double *, "
-                     "const double *, const double *, const double *, const double *, const double *, int *, long *);",
-                     override=True)
+            ffi.cdef(ABI.CDEF.format(prefix=prefix), override=True)
             self._ffi = ffi
             self._rig_step_ffi = getattr(ffi.dlopen(str(backend.library_path)), f"{prefix}_rig_step")
-        self._rig_run = getattr(lib, f"{prefix}_rig_run")
-        self._rig_run.restype = _L
-        self._rig_run.argtypes = run_args
-        # The same loop across lanes of runs (PID only): what batches use.
-        self._rig_run_lanes = getattr(lib, f"{prefix}_rig_run_lanes")
-        self._rig_run_lanes.restype = _L
-        self._rig_run_lanes.argtypes = run_args
 
     # --- simulate.rk4 / ideal_pid ------------------------------------------------------
 
@@ -92,10 +112,13 @@ class LoopEngine:
         failed_at = np.zeros(B, dtype=np.int64)
         last_row = np.zeros(B, dtype=np.int64)
         gravity_on = int(tuple(robot.gravity) != (0.0, 0.0))
-        self._ideal(B, _ptr(robot._p), float(robot.assembly), robot.singular_tol, gravity_on, int(ideal), float(N),
-                    float(dt), int(steps), int(log_every), n_log, *(_ptr(a) for a in arrs), 1, ENERGY_ATOL,
-                    ENERGY_RTOL, _ptr(q_log), _ptr(qd_log), _ptr(tau_log), _ptr(status), _ptr(failed_at),
-                    _ptr(last_row))
+        cfg = ABI.IdealConfig(p=_ptr(robot._p), assembly=float(robot.assembly), tol=robot.singular_tol,
+                              gravity_on=gravity_on, ideal=int(ideal), N=float(N), dt=float(dt), steps=int(steps),
+                              log_every=int(log_every), n_log=n_log, guard=1, energy_atol=ENERGY_ATOL,
+                              energy_rtol=ENERGY_RTOL)
+        io = ABI.IdealIo(*(_ptr(a) for a in arrs), _ptr(q_log), _ptr(qd_log), _ptr(tau_log), _ptr(status),
+                         _ptr(failed_at), _ptr(last_row))
+        self._ideal(B, ctypes.byref(cfg), ctypes.byref(io))
         t_log = np.array(keep, dtype=float) * dt
         q_log, qd_log, tau_log = (a.reshape((n_log,) + shape) for a in (q_log, qd_log, tau_log))
         if not status.any():
@@ -142,12 +165,16 @@ class CRigEngine:
         self.loop = loop
 
     def _config(self):
+        """The rig's settings as the loop's rig_config struct (it points at the robot's parameters)."""
         rig, robot = self.rig, self.rig.robot
-        limits = np.zeros(4) if rig.joint_limits is None else np.ascontiguousarray(rig.joint_limits, dtype=float).ravel()
-        self._limits = limits
-        return (_ptr(robot._p), float(robot.assembly), rig.stop_margin, 0 if rig.drive == "thesis" else 1,
-                float(rig.N), float(rig.ktt), float(rig.amp_gain), float(rig.amp_limit), float(rig.kt), float(rig.R),
-                float(rig.rest_rate), int(rig.joint_limits is not None), _ptr(limits), rig.sample_rate, rig.substeps)
+        limits = (0.0,) * 4 if rig.joint_limits is None else tuple(np.asarray(rig.joint_limits, dtype=float).ravel())
+        return ABI.RigConfig(p=_ptr(robot._p), assembly=float(robot.assembly), stop_margin=rig.stop_margin,
+                             drive=0 if rig.drive == "thesis" else 1, N=float(rig.N), ktt=float(rig.ktt),
+                             amp_gain=float(rig.amp_gain), amp_limit=float(rig.amp_limit), kt=float(rig.kt),
+                             R=float(rig.R), rest_rate=float(rig.rest_rate), has_limits=int(rig.joint_limits is not None),
+                             limits=limits, sample_rate=rig.sample_rate, substeps=rig.substeps,
+                             dac_lsb=rig.dac_lsb, dac_code_lo=float(rig.dac_codes[0]),
+                             dac_code_hi=float(rig.dac_codes[1]), cpr=float(rig.counts_per_rev))
 
     def _state(self):
         rig = self.rig
@@ -199,26 +226,24 @@ class CRigEngine:
             objs = tuple(getattr(rig, name) for name in self._FIELDS)
             key = tuple(id(o) for o in objs) + self._settings(rig)
             stuck = np.zeros(rig.batch + (2,), dtype=np.intc)
-            head = (B,) + self._config()
+            zero = np.ascontiguousarray(rig.zero, dtype=np.float64)
+            cfg = self._config()
+            io = ABI.RigIo(*(a.ctypes.data for a in arrays), zero.ctypes.data, stuck.ctypes.data, hits.ctypes.data)
             if self.loop._rig_step_ffi is not None:
-                ffi = self.loop._ffi
-                cast = ffi.cast
-                head = tuple(cast("double *", v) if i in (1, 13) else v for i, v in enumerate(head))
-                ptrs = tuple(cast("double *", a.ctypes.data) for a in arrays)
-                tail = (cast("int *", stuck.ctypes.data), cast("long *", hits.ctypes.data))
+                cast = self.loop._ffi.cast
+                head = (B, cast("void *", ctypes.addressof(cfg)), cast("void *", ctypes.addressof(io)))
                 fn = self.loop._rig_step_ffi
             else:
-                ptrs = tuple(a.ctypes.data for a in arrays)
-                tail = (stuck.ctypes.data, hits.ctypes.data)
+                head = (B, ctypes.byref(cfg), ctypes.byref(io))
                 fn = self.loop._rig_step
-            cached = (key, head, ptrs, stuck, hits, tail, fn, arrays + [self._limits, rig.robot._p])  # kept alive
+            cached = (key, head, stuck, hits, fn, (arrays, zero, cfg, io, rig.robot._p))  # kept alive
             self._step_args = cached
-        _, head, ptrs, stuck, hits, tail, fn, _keep = cached
+        _, head, stuck, hits, fn, _keep = cached
         if hits is not rig.stop_hits:
             self._step_args = None
             return self.step(n_samples)
         stuck[...] = rig.stuck
-        fn(*head, int(n_samples), *ptrs, *tail)
+        fn(*head, int(n_samples))
         rig.stuck = stuck != 0
         rig.t += n_samples / rig.sample_rate
 
@@ -265,13 +290,15 @@ class CRigEngine:
         failed_at = np.zeros(B, dtype=np.int64)
         controller.reset()
         fn = self.loop._rig_run_lanes if (ctrl == 0 and B > 1 and self.lanes) else self.loop._rig_run
-        fn(B, *self._config(), rig.dac_lsb, float(rig.dac_codes[0]), float(rig.dac_codes[1]),
-                           float(rig.counts_per_rev),
-                           *(_ptr(st[k]) for k in ("q", "qd", "q_safe", "volts", "viscous", "coulomb", "stiction",
-                                                   "reflected", "stuck", "stop_hits", "zero")),
-                           ctrl, _ptr(kp), _ptr(ki), _ptr(kd), float(alpha), float(c_ktt), float(c_N), float(v_limit),
-                           _ptr(refl), float(tol), float(velocity_alpha), int(n), int(n_sp), _ptr(sp),
-                           _ptr(q_log), _ptr(qd_log), _ptr(u_log), _ptr(status), _ptr(failed_at))
+        cfg = self._config()
+        io = ABI.RigIo(*(_ptr(st[k]) for k in ("q", "qd", "q_safe", "volts", "viscous", "coulomb", "stiction",
+                                                "reflected", "zero", "stuck", "stop_hits")))
+        ctl = ABI.Controller(ctrl=ctrl, kp=_ptr(kp), ki=_ptr(ki), kd=_ptr(kd), alpha=float(alpha), c_ktt=float(c_ktt),
+                             c_N=float(c_N), v_limit=float(v_limit), ctrl_reflected=_ptr(refl), singular_tol=float(tol),
+                             velocity_alpha=float(velocity_alpha))
+        record = ABI.RunLog(n=int(n), n_sp=int(n_sp), sp=_ptr(sp), q_log=_ptr(q_log), qd_log=_ptr(qd_log),
+                            u_log=_ptr(u_log), status=_ptr(status), failed_at=_ptr(failed_at))
+        fn(B, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(ctl), ctypes.byref(record))
         self._store(st)
         rig.volts = st["volts"].reshape(shape)
         rig.t += n * dt
@@ -279,7 +306,6 @@ class CRigEngine:
         traj = Trajectory(t, q_log.reshape((n + 1,) + shape), qd_log.reshape((n + 1,) + shape),
                           u_log.reshape((n + 1,) + shape))
         if status.any():
-            from .errors import ConfigurationError
             first = int(np.argmax(status != 0))
             k = int(failed_at[first])
             where = tuple(int(i) for i in np.unravel_index(first, rig.batch)) if rig.batch else ()
@@ -316,7 +342,6 @@ def c_rig_engine(rig, required: bool = False):
     loop = c_loop_engine(rig.robot)
     if loop is None:
         if required:
-            from .errors import BackendError
             raise BackendError("engine='c' needs a robot on the C backend (Robot(..., backend='c'))")
         return None
     return CRigEngine(rig, loop)

@@ -76,10 +76,10 @@ def verify_generated(name: str, folder=None, current_hash: str | None = None) ->
 
 def verify_model_files(model: str, folder=None, current_hash: str | None = None) -> None:
     """:func:`verify_generated` for every file of one model variant the runtime loads:
-    <model>_model.py, .c, .h and <model>_loop.c (those the manifest lists)."""
+    <model>_model.py, .c, .h, <model>_loop.c and the loop's declaration loop_abi.py (those the manifest lists)."""
     root = Path(folder) if folder is not None else _root("fivebar.generated")
     listed = manifest(root)["files"]
-    names = [f"{model}_model.py", f"{model}_model.c", f"{model}_model.h", f"{model}_loop.c"]
+    names = [f"{model}_model.py", f"{model}_model.c", f"{model}_model.h", f"{model}_loop.c", "loop_abi.py", "laws.py"]
     if f"{model}_model.py" not in listed:
         raise StaleGeneratedCodeError(
             f"model {model!r} is not in generated/{MANIFEST_NAME}: {FIX_CHECKOUT}; {FIX_INSTALLED}")

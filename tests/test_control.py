@@ -205,3 +205,46 @@ def test_cartesian_setpoint_through_inverse_kinematics(robot):
     traj = run_on_rig(rig, pid, sp, 1.5)
     # within the encoders' resolution: 2 pi / 4096 rad on ~0.25 m of lever is ~0.4 mm
     assert np.linalg.norm(robot.tool_position(traj.q[-1]) - target) < 5e-4
+
+
+def test_pid_law_hand_check_of_eq_6_7():
+    """control.PID (the generated law) against eq 6.7 worked by hand on two samples: the filter
+    coefficient from the cut-off and the rate, the integral held per joint while that joint saturates."""
+    dt, fc = 1e-3, 200.0
+    alpha = 1.0 - np.exp(-2 * np.pi * fc * dt)
+    pid = PID([1.0, 1.0], [10.0, 10.0], [0.1, 0.1], dt=dt, torque_to_voltage=1.0, v_limit=1.0, derivative_cutoff=fc)
+    assert pid.alpha == pytest.approx(alpha, rel=1e-15)
+    # Sample 1: no derivative kick, joint 0 saturates (u = 2 + 10 * 2e-3 > 1), joint 1 does not.
+    u1 = pid.motor_torque([2.0, 0.5], [0.0, 0.0])
+    assert u1 == pytest.approx([2.0, 0.5 + 10 * 0.5 * dt], rel=1e-14)
+    assert pid.integral == pytest.approx([0.0, 0.5 * dt], rel=1e-14)
+    # Sample 2: the errors move; the filtered derivative (-71.5 rad/s) turns joint 0's output
+    # negative, saturated against its error's sign: that joint integrates again.
+    u2 = pid.motor_torque([2.0, 0.5], [0.1, 0.1])
+    d = alpha * (np.array([-0.1, -0.1]) / dt)
+    assert pid.d_filtered == pytest.approx(d, rel=1e-14)
+    assert pid.integral == pytest.approx([1.9 * dt, 0.5 * dt + 0.4 * dt], rel=1e-14)
+    assert u2 == pytest.approx([1.9 + 10 * 1.9 * dt + 0.1 * d[0], 0.4 + 10 * 0.9 * dt + 0.1 * d[1]], rel=1e-13)
+    # Saturating against the error's sign does integrate (it unwinds).
+    pid.reset()
+    pid.integral, pid.prev_error, pid.d_filtered = np.array([-1.0, 0.0]), np.array([0.5, 0.0]), np.zeros(2)
+    pid.motor_torque([0.5, 0.0], [0.0, 0.0])
+    assert pid.integral[0] == pytest.approx(-1.0 + 0.5 * dt)
+
+
+def test_pid_law_is_written_once():
+    """The PID's arithmetic lives in derive/laws.py: the runtime PID, the drawing client, the C
+    loop (scalar and lanes) and MATLAB's pid_step call the generated law and none carries its own."""
+    from importlib import resources
+    runtime = Path(str(resources.files("fivebar.runtime")))
+    generated = Path(str(resources.files("fivebar.generated")))
+    for path in (runtime / "control.py", runtime / "drawing" / "client.py"):
+        text = path.read_text()
+        assert "laws.pid_step(" in text and "winding" not in text and "0.7 *" not in text, path
+    loop = (generated / "physical_loop.c").read_text()
+    body = loop.split("static inline __attribute__((always_inline)) void fivebar_physical_pid_step(")[1]
+    assert loop.count("fivebar_physical_pid_step(") == 3  # the law, the scalar loop, the lanes
+    assert "winding" not in loop and body.count("trial") >= 2
+    matlab = (generated / "matlab" / "physical_pid_step.m").read_text()
+    assert "integral_new = " in matlab
+    assert (generated / "laws.py").is_file()

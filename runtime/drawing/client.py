@@ -25,6 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fivebar.generated import laws
+
+from ..control import DERIVATIVE_CUTOFF
 from ..errors import FivebarError
 from ..tuning import TABLE13_GAINS
 from .defaults import CONTROLLERS
@@ -117,6 +120,9 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     wn = CT_NATURAL_FREQUENCY
     ct_kp, ct_kd, ct_ki = wn**2, 2 * CT_DAMPING * wn, CT_INTEGRAL * wn**2
     alpha = 1.0 - math.exp(-2 * math.pi * velocity_cutoff * dt)
+    # The PID's derivative filter from its cut-off and this sample rate, as control.PID.
+    alpha_d = float(laws.filter_coefficient(DERIVATIVE_CUTOFF, dt))
+    limit = vmax / ktt
 
     card = HIL("q4", card_id)
     channels = np.array([0, 1], dtype=np.uint32)
@@ -150,7 +156,7 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
             e = plan.q[k] - q
             if controller == "computed-torque":
                 qd_f += alpha * ((q - prev_q) / dt - qd_f)
-                d_f += 0.7 * ((e - prev_e) / dt - d_f)
+                d_f += alpha_d * ((e - prev_e) / dt - d_f)
                 M, bias = robot.reduced_terms(q, qd_f)
                 v = plan.qdd[k] + ct_kd * d_f + ct_kp * e + ct_ki * (integral + e * dt)
                 tau = (M + reflected * np.eye(2)) @ v + bias + fric[k]
@@ -158,13 +164,10 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
                 if not np.any(np.abs(u * ktt) > vmax):
                     integral = integral + e * dt
             else:
-                d_f += 0.7 * ((e - prev_e) / dt - d_f)
-                u = kp * e + ki_t * (integral + e * dt) + kd * d_f
-                if ff is not None:
-                    u = u + ff[k]
-                # Conditional integration: no further wind-up into saturation.
-                if not np.any(np.abs(u * ktt) > vmax):
-                    integral = integral + e * dt
+                # The PID of eq 6.7 (control.PID's law, generated from derive/laws.py): the
+                # feed-forward inside the saturation test, conditional integration per joint.
+                u, integral, d_f = laws.pid_step(e, prev_e, integral, d_f, kp, ki_t, kd,
+                                                 0.0 if ff is None else ff[k], dt, alpha_d, limit)
             volts[:] = np.clip(u * ktt, -vmax, vmax)
             prev_e, prev_q = e, q
             card.write_analog(channels, 2, volts)

@@ -1,0 +1,162 @@
+"""The interface of the generated closed loop (<variant>_loop.c): one field list.
+
+Every C entry point of the loop takes a few pointers to the structs below instead of dozens
+of positional arguments. From this one list are emitted: the C typedefs and a layout
+function (``<prefix>_loop_layout``: each struct's size and each field's offset) in
+<variant>_loop.c, and the Python declaration beside them (generated/loop_abi.py: ctypes
+structures, the functions' signatures, the cffi cdef). The runtime compares the compiled
+layout with the declared one when it loads the library, so a field added, removed or
+swapped on one side only is a load error, never a silently wrong argument.
+
+Plain data, no SymPy: a field is (name, C type, meaning); C types are ``double``, ``int``,
+``long``, ``double[n]`` and pointers to ``double``, ``int``, ``long`` (const when the loop
+only reads through them). Arrays behind the pointers are run-major (run r, joint j at
+[2 r + j]); logs sample-major ([(i B + r) 2 + j]).
+"""
+from __future__ import annotations
+
+__all__ = ["STRUCTS", "ENTRY_POINTS", "abi_data"]
+
+#: struct name -> [(field, C type, meaning)]
+STRUCTS = {
+    "ideal_config": [
+        ("p", "const double *", "extended parameter vector"),
+        ("assembly", "double", "assembly mode (+1 or -1)"),
+        ("tol", "double", "singular_tol"),
+        ("gravity_on", "int", "1 when gravity is not zero (the energy guard counts its work)"),
+        ("ideal", "int", "1: the ideal PID tau = tau0 + N (kp e + ki z - kd q'); 0: free motion under tau0"),
+        ("N", "double", "gear ratio (motor-side gains to joint torque)"),
+        ("dt", "double", "step (s)"),
+        ("steps", "long", "number of RK4 steps"),
+        ("log_every", "long", "log every this many steps (and the last)"),
+        ("n_log", "long", "log rows"),
+        ("guard", "int", "1: the energy step guard is on"),
+        ("energy_atol", "double", "the guard's absolute tolerance (J)"),
+        ("energy_rtol", "double", "the guard's relative tolerance"),
+    ],
+    "ideal_io": [
+        ("q0", "const double *", "initial active angles (B x 2, rad)"),
+        ("qd0", "const double *", "initial rates (B x 2, rad/s)"),
+        ("sp", "const double *", "set-points (B x 2, rad)"),
+        ("kp", "const double *", "gains (B x 2, motor side)"),
+        ("ki", "const double *", ""),
+        ("kd", "const double *", ""),
+        ("tau0", "const double *", "constant torque (B x 2, N m)"),
+        ("q_log", "double *", "out: n_log x B x 2"),
+        ("qd_log", "double *", "out: n_log x B x 2"),
+        ("tau_log", "double *", "out: n_log x B x 2"),
+        ("status", "int *", "out: per run (FIVEBAR_STATUS_*)"),
+        ("failed_at", "long *", "out: per run, the failed step (-1 ok)"),
+        ("last_row", "long *", "out: per run, the last log row written while integrating"),
+    ],
+    "rig_config": [
+        ("p", "const double *", "extended parameter vector"),
+        ("assembly", "double", "assembly mode"),
+        ("stop_margin", "double", "singularity margin of the stops (|sin| below it is a stop)"),
+        ("drive", "int", "0 thesis relation, 1 VoltPAQ + DC motor"),
+        ("N", "double", "gear ratio"),
+        ("ktt", "double", "torque-to-voltage constant (V/(N m))"),
+        ("amp_gain", "double", "amplifier gain"),
+        ("amp_limit", "double", "amplifier output limit (V)"),
+        ("kt", "double", "motor torque constant (N m/A)"),
+        ("R", "double", "motor resistance (ohm)"),
+        ("rest_rate", "double", "below this rate (rad/s) a joint may stick"),
+        ("has_limits", "int", "1 when limits holds joint limits"),
+        ("limits", "double[4]", "lo11, hi11, lo21, hi21 (rad)"),
+        ("sample_rate", "double", "Hz"),
+        ("substeps", "int", "RK4 substeps per sample"),
+        ("dac_lsb", "double", "DAC step (V)"),
+        ("dac_code_lo", "double", "lowest DAC code"),
+        ("dac_code_hi", "double", "highest DAC code"),
+        ("cpr", "double", "encoder counts per revolution"),
+    ],
+    "rig_io": [
+        ("q", "double *", "in/out: true angles (B x 2, rad)"),
+        ("qd", "double *", "in/out: true rates"),
+        ("q_safe", "double *", "in/out: the last accepted pose (the stop returns there)"),
+        ("volts", "double *", "in/out: the held DAC output (V)"),
+        ("viscous", "const double *", "per run and joint (N m s/rad)"),
+        ("coulomb", "const double *", "(N m)"),
+        ("stiction", "const double *", "breakaway (N m)"),
+        ("reflected", "const double *", "reflected rotor inertia N^2 J_m (kg m^2)"),
+        ("zero", "const double *", "encoder zero (rad)"),
+        ("stuck", "int *", "in/out: joint stuck"),
+        ("stop_hits", "long *", "in/out: per run, stop events"),
+    ],
+    "controller": [
+        ("ctrl", "int", "0 PID (eq 6.7), 1 PD + gravity, 2 computed torque"),
+        ("kp", "const double *", "gains (B x 2)"),
+        ("ki", "const double *", ""),
+        ("kd", "const double *", ""),
+        ("alpha", "double", "PID derivative filter coefficient"),
+        ("c_ktt", "double", "the controller's torque-to-voltage constant"),
+        ("c_N", "double", "the controller's gear ratio (model-based)"),
+        ("v_limit", "double", "output limit (V)"),
+        ("ctrl_reflected", "const double *", "the model-based controller's reflected inertia (B x 2)"),
+        ("singular_tol", "double", "the model-based controller's singular_tol"),
+        ("velocity_alpha", "double", "the velocity estimate's filter coefficient"),
+    ],
+    "run_log": [
+        ("n", "long", "samples"),
+        ("n_sp", "long", "set-point rows (row min(k, n_sp - 1) at sample k)"),
+        ("sp", "const double *", "set-points (n_sp x B x 2)"),
+        ("q_log", "double *", "out: (n + 1) x B x 2"),
+        ("qd_log", "double *", "out"),
+        ("u_log", "double *", "out: the DAC's output"),
+        ("status", "int *", "out: per run"),
+        ("failed_at", "long *", "out: per run (-1 ok)"),
+    ],
+}
+
+#: entry point (after the prefix) -> (return type, [(argument, struct name or C type)])
+ENTRY_POINTS = {
+    "ideal_run": ("long", [("B", "long"), ("cfg", "ideal_config"), ("io", "ideal_io")]),
+    "rig_step": ("void", [("B", "long"), ("cfg", "rig_config"), ("io", "rig_io"), ("n_samples", "long")]),
+    "rig_run": ("long", [("B", "long"), ("cfg", "rig_config"), ("io", "rig_io"), ("ctl", "controller"),
+                         ("record", "run_log")]),
+    "rig_run_lanes": ("long", [("B", "long"), ("cfg", "rig_config"), ("io", "rig_io"), ("ctl", "controller"),
+                               ("record", "run_log")]),
+}
+
+_SCALARS = {"double", "int", "long"}
+
+
+def _field(name: str, ctype: str, meaning: str) -> dict:
+    if ctype in _SCALARS:
+        return {"name": name, "c_decl": f"{ctype} {name}", "local": f"const {ctype} {name}", "ctypes": f"ctypes.c_{ctype}",
+                "meaning": meaning}
+    if ctype.endswith("]"):
+        base, count = ctype[:-1].split("[")
+        return {"name": name, "c_decl": f"{base} {name}[{count}]", "local": f"const {base} *{name}",
+                "ctypes": f"ctypes.c_{base} * {count}", "meaning": meaning}
+    assert ctype.endswith("*"), ctype
+    return {"name": name, "c_decl": f"{ctype}{name}", "local": f"{ctype}{name}", "ctypes": "ctypes.c_void_p",
+            "meaning": meaning}
+
+
+def abi_data(prefix: str) -> dict:
+    """Template data: structs (C typedef name, Python class name, fields) and entry points."""
+    structs = []
+    for name, fields in STRUCTS.items():
+        structs.append({"name": name, "c_type": f"{prefix}_{name}_t",
+                        "py_name": "".join(part.capitalize() for part in name.split("_")),
+                        "fields": [_field(*f) for f in fields]})
+    by_name = {s["name"]: s for s in structs}
+    entries = []
+    for name, (ret, args) in ENTRY_POINTS.items():
+        c_args, cdef_args, ctypes_args = [], [], []
+        for arg, kind in args:
+            if kind in by_name:
+                c_args.append(f"const {by_name[kind]['c_type']} *{arg}")
+                cdef_args.append("const void *")
+                ctypes_args.append("ctypes.c_void_p")
+            else:
+                c_args.append(f"{kind} {arg}")
+                cdef_args.append(kind)
+                ctypes_args.append(f"ctypes.c_{kind}")
+        entries.append({"name": name, "c_name": f"{prefix}_{name}", "ret": ret, "c_args": ", ".join(c_args),
+                        "cdef": f"{ret} {prefix}_{name}({', '.join(cdef_args)});", "ctypes_args": ctypes_args,
+                        "ctypes_ret": "None" if ret == "void" else f"ctypes.c_{ret}", "n_args": len(args)})
+    n_layout = sum(1 + len(s["fields"]) for s in structs)
+    return {"structs": structs, "entries": entries, "n_layout": n_layout,
+            "widest_entry": max(e["n_args"] for e in entries)}
