@@ -175,7 +175,7 @@ def matlab_files(compiled: list[CompiledFunction], variant: str, common: dict, r
         "matlab_default_parameters.m.j2", **dict(data, title=f"{variant}_default_parameters: the embedded description"))
     rig = {"torque_to_voltage": _num(params.torque_to_voltage), "v_limit": _num(params.dac_range),
            "gear_ratio": _num(params.gear_ratio), "sample_period": _num(1.0 / params.sample_rate),
-           "derivative_cutoff": _num(200.0), "rotor_inertia_reflected": _num(params.gear_ratio**2 * params.rotor_inertia)}
+           "derivative_cutoff": _num(params.derivative_cutoff), "rotor_inertia_reflected": _num(params.gear_ratio**2 * params.rotor_inertia)}
     files[f"matlab/{variant}_pid_step.m"] = render(
         "matlab_pid_step.m.j2", rig=rig, **dict(data, title=f"{variant}_pid_step: discrete PID of eq 6.7"))
     if "reduced_terms" in fdata:

@@ -25,7 +25,8 @@ MODEL_STATUS = {"ok": 0, "no_closure": 1, "singular": 2, "unreachable": 3, "nonf
 #: Further statuses of one simulated run (the closed loops, NumPy and C).
 RUN_STATUS = {
     "step_rejected": 5,      # the energy step guard refused an RK4 step
-    "controller_failed": 6,  # the controller's torque could not be computed (e.g. its model at a singular pose)
+    "torque_error": 6,       # the torque (controller) could not be computed: a callable raised, or a model-based
+                             # controller's model failed at the measured pose
 }
 
 #: Every status code by name.

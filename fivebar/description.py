@@ -44,6 +44,8 @@ file and the field (``<file>: <field>: <what is wrong and what is allowed>``):
   rig.motor_torque_constant   1e-5 .. 10          N*m/A
   rig.motor_resistance        1e-3 .. 1e4         ohm
   limits.psi11 psi21          lo < hi, each in -2 pi .. 2 pi   rad
+  control.derivative_cutoff   1e-2 .. 1e6         Hz (optional; default 200)
+  control.velocity_cutoff     1e-2 .. 1e6         Hz (optional; default 50)
   ==========================  ==================  ==============================
 
 - a geometry whose loop can never close, for any active angles;
@@ -69,11 +71,17 @@ from .contract import PARAMETER_ORDER
 from .errors import DescriptionError
 
 __all__ = ["Parameters", "load_description", "parse_description", "default_description_path", "PARAMETER_ORDER",
-           "RANGES", "CALIBRATION_SINGULAR_MARGIN", "closure_point", "MAX_FILE_BYTES"]
+           "RANGES", "CALIBRATION_SINGULAR_MARGIN", "closure_point", "MAX_FILE_BYTES", "DEFAULT_DERIVATIVE_CUTOFF",
+           "DEFAULT_VELOCITY_CUTOFF"]
 
 
 _LINKS = ("12", "13", "22", "23")
 _TWO_PI = 2.0 * math.pi
+
+#: The controllers' filters when the description has no [control] (Hz): the PID's derivative
+#: (eq 6.7) and the encoder-rate estimate of the model-based controllers.
+DEFAULT_DERIVATIVE_CUTOFF = 200.0
+DEFAULT_VELOCITY_CUTOFF = 50.0
 
 #: A description file larger than this is refused unread (it is not a description).
 MAX_FILE_BYTES = 1 << 20
@@ -106,6 +114,7 @@ RANGES = {
     "amplifier_limit": (0.1, 1e3, "V", "an amplifier output limit"),
     "motor_torque_constant": (1e-5, 10.0, "N*m/A", "a motor torque constant"),
     "motor_resistance": (1e-3, 1e4, "ohm", "a motor resistance"),
+    "cutoff": (1e-2, 1e6, "Hz", "a filter cut-off"),
 }
 
 # Every section and key a description may hold: section -> key -> unit.
@@ -121,6 +130,7 @@ _SCHEMA: dict[str, dict[str, Any]] = {
             "stiction": "N*m", "amplifier_gain": "1", "amplifier_limit": "V", "motor_torque_constant": "N*m/A",
             "motor_resistance": "ohm"},
     "limits": {"psi11": "rad", "psi21": "rad"},
+    "control": {"derivative_cutoff": "Hz", "velocity_cutoff": "Hz"},
 }
 _TOP_LEVEL = ("schema", "name", *_SCHEMA)
 _ENTRY_KEYS = ("value", "unit", "source")
@@ -178,6 +188,8 @@ class Parameters:
     motor_torque_constant: float = 7.67e-3
     motor_resistance: float = 2.2728
     joint_limits: tuple[tuple[float, float], tuple[float, float]] | None = None
+    derivative_cutoff: float = DEFAULT_DERIVATIVE_CUTOFF
+    velocity_cutoff: float = DEFAULT_VELOCITY_CUTOFF
     source_path: str = ""
     sources: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
 
@@ -419,6 +431,10 @@ def parse_description(data: Mapping[str, Any], src: str = "<description>") -> Pa
         values["joint_limits"] = tuple(_limit_pair(get("limits", j, kind="pair"), src, f"limits.{j}")
                                        for j in ("psi11", "psi21"))
     _check_closable(values, src)
+    for key in ("derivative_cutoff", "velocity_cutoff"):
+        cutoff = get("control", key, optional=True)
+        if cutoff is not None:
+            values[key] = _ranged(cutoff, src, f"control.{key}", "cutoff")
     _check_calibration_pose(values, src, given="rig" in data)
     return Parameters(sources=sources, **values)
 

@@ -17,23 +17,27 @@ import math
 
 import numpy as np
 
+from fivebar.description import DEFAULT_DERIVATIVE_CUTOFF, load_description
 from fivebar.generated import laws
 
 from .robot import Robot
 
 __all__ = ["PID", "ModelBased", "joint_setpoint", "DERIVATIVE_CUTOFF"]
 
-#: Cut-off (Hz) of the PID's derivative filter by default.
-DERIVATIVE_CUTOFF = 200.0
+#: Cut-off (Hz) of the PID's derivative filter when neither the caller nor the description
+#: gives one (the description's [control] derivative_cutoff).
+DERIVATIVE_CUTOFF = DEFAULT_DERIVATIVE_CUTOFF
+#: ``derivative_cutoff`` default: the description's (the embedded one, or the rig's robot's on a rig).
+FROM_DESCRIPTION = "description"
 
 
 def _default_drive() -> dict:
     """The embedded description's drive constants (read once)."""
     global _DEFAULT_DRIVE
     if _DEFAULT_DRIVE is None:
-        from .description import load_description
         P = load_description()
-        _DEFAULT_DRIVE = {"torque_to_voltage": P.torque_to_voltage, "dac_range": P.dac_range}
+        _DEFAULT_DRIVE = {"torque_to_voltage": P.torque_to_voltage, "dac_range": P.dac_range,
+                          "derivative_cutoff": P.derivative_cutoff}
     return _DEFAULT_DRIVE
 
 
@@ -60,29 +64,38 @@ class PID:
         one given, the rig's robot description's.
     v_limit : float, optional
         Output saturation (V); by default the DAC's range, chosen the same way.
-    derivative_cutoff : float
-        Cut-off (Hz) of the derivative filter; ``None`` for a raw difference.
+    derivative_cutoff : float, None or "description"
+        Cut-off (Hz) of the derivative filter; ``None`` for a raw difference; by default the
+        description's (``[control] derivative_cutoff``, 200 Hz), chosen as the drive constants.
     """
 
     def __init__(self, kp, ki, kd, dt: float, torque_to_voltage: float | None = None, v_limit: float | None = None,
-                 derivative_cutoff: float | None = DERIVATIVE_CUTOFF):
+                 derivative_cutoff: float | None | str = FROM_DESCRIPTION):
         self.kp, self.ki, self.kd = (np.asarray(g, float) for g in (kp, ki, kd))
         for name, g in (("kp", self.kp), ("ki", self.ki), ("kd", self.kd)):
             if np.any(~np.isfinite(g)) or np.any(g < 0):
                 raise ValueError(f"{name} must be finite and >= 0, got {g}")
         if not dt > 0:
             raise ValueError(f"dt must be > 0 s, got {dt}")
-        self._given = {"ktt": torque_to_voltage is not None, "v_limit": v_limit is not None}
+        self._given = {"ktt": torque_to_voltage is not None, "v_limit": v_limit is not None,
+                       "cutoff": not (isinstance(derivative_cutoff, str) and derivative_cutoff == FROM_DESCRIPTION)}
         default = _default_drive()
         self.dt = float(dt)
         self.ktt = float(default["torque_to_voltage"] if torque_to_voltage is None else torque_to_voltage)
         self.v_limit = float(default["dac_range"] if v_limit is None else v_limit)
         if not (np.isfinite(self.ktt) and self.ktt > 0 and np.isfinite(self.v_limit) and self.v_limit > 0):
             raise ValueError(f"torque_to_voltage and v_limit must be positive, got {self.ktt!r}, {self.v_limit!r}")
-        self.alpha = float(laws.filter_coefficient(math.inf if derivative_cutoff is None else derivative_cutoff, dt))
+        self._set_cutoff(default["derivative_cutoff"] if not self._given["cutoff"] else derivative_cutoff)
         self.integral = None
         self.prev_error = None
         self.d_filtered = None
+
+    def _set_cutoff(self, cutoff) -> None:
+        if cutoff is not None and not (isinstance(cutoff, (int, float, np.floating, np.integer)) and cutoff > 0):
+            raise ValueError(f"derivative_cutoff must be a positive number of Hz, None or {FROM_DESCRIPTION!r}, "
+                             f"got {cutoff!r}")
+        self.derivative_cutoff = None if cutoff is None else float(cutoff)
+        self.alpha = float(laws.filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
 
     def reset(self):
         self.integral = self.prev_error = self.d_filtered = None
@@ -94,6 +107,8 @@ class PID:
             self.ktt = float(parameters.torque_to_voltage)
         if not self._given["v_limit"]:
             self.v_limit = float(parameters.dac_range)
+        if not self._given["cutoff"]:
+            self._set_cutoff(parameters.derivative_cutoff)
 
     def motor_torque(self, setpoint, q) -> np.ndarray:
         """Motor torque (N m) for the error setpoint - q (rad); updates the state."""

@@ -35,7 +35,7 @@ from fivebar.thesis_tables import TABLE6, TABLE7, TABLE10_POSE_DEG, TABLE11, TAB
 from .control import PID, ModelBased
 from .errors import FivebarError
 from .experiment import ideal_pid, run_on_rig, step_metrics
-from .identify import DEFAULT_READOUT_TIME, VERTICAL_GRAVITY
+from .identify import DEFAULT_READOUT_TIME, VERTICAL_GRAVITY, fit_bounds
 from .rig import Rig
 from .robot import Robot
 from .simulate import Trajectory
@@ -482,7 +482,6 @@ def _description(P):
 
 def _friction(robot, rig, thesis):
     """The description's friction against the fit's bounds, and how well it gives Tables 15/16."""
-    from .identify import fit_bounds
     P = robot.parameters
     b = fit_bounds(robot)
     out = {"coulomb_N_m": list(P.coulomb), "stiction_N_m": list(P.stiction), "viscous_N_m_s_rad": list(P.viscous),

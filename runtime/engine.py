@@ -15,11 +15,12 @@ import numpy as np
 
 from fivebar.contract import STATUS
 
+from fivebar.generated import laws
 from fivebar.generated import loop_abi as ABI
 
+from .control import PID, ModelBased
 from .errors import STATUS_ERRORS, BackendError, ConfigurationError, NonFiniteError
-from .simulate import (ENERGY_ATOL, ENERGY_RTOL, SimulationError, StepRejectedError, Trajectory, log_steps,
-                       single_run_log)
+from .runs import ENERGY_ATOL, ENERGY_RTOL, SimulationError, StepRejectedError, Trajectory, log_steps, single_run_log
 
 __all__ = ["c_loop_engine", "c_rig_engine", "LoopEngine", "CRigEngine"]
 
@@ -249,7 +250,6 @@ class CRigEngine:
 
     def supports(self, controller) -> bool:
         """True for the controllers the generated loop implements, on this rig's robot."""
-        from .control import PID, ModelBased
         if type(controller) is PID:
             return True
         if type(controller) is ModelBased:
@@ -259,7 +259,6 @@ class CRigEngine:
         return False
 
     def run(self, controller, setpoint, n: int, velocity_cutoff: float) -> Trajectory:
-        from .control import PID
         rig = self.rig
         B, st = self._state()
         shape = rig.batch + (2,)
@@ -282,7 +281,7 @@ class CRigEngine:
             alpha, c_ktt, c_N, v_limit = 1.0, controller.ktt, controller.N, controller.v_limit
             refl = _c64(controller.reflected, shape).reshape(B, 2)
             tol = controller.robot.singular_tol
-        velocity_alpha = 1.0 - np.exp(-2 * np.pi * velocity_cutoff * dt)
+        velocity_alpha = float(laws.filter_coefficient(velocity_cutoff, dt))
         q_log = np.empty((n + 1, B, 2))
         qd_log = np.empty_like(q_log)
         u_log = np.empty_like(q_log)

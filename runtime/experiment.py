@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from fivebar.generated import laws
+
 from .control import PID
 from .errors import FivebarError, NonFiniteError
 from .rig import Rig
@@ -133,7 +135,7 @@ def _state(value, name, what):
     return arr
 
 
-def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff: float = 50.0) -> Trajectory:
+def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff: float | None = None) -> Trajectory:
     """Run ``controller`` on ``rig`` for ``duration`` s; one sample per board period.
 
     The controller sees the encoder angles (quantised) and, for model-based control, a
@@ -143,7 +145,11 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
     :class:`PID` or :class:`ModelBased` controller and the C backend the whole run is one
     call of the generated loop. Anything that goes wrong (a controller that raises or
     returns NaN volts, ...) raises SimulationError with the log up to the last sample.
+    ``velocity_cutoff`` (Hz) of the rate estimate: by default the description's
+    (``[control] velocity_cutoff``, 50 Hz).
     """
+    if velocity_cutoff is None:
+        velocity_cutoff = rig.robot.parameters.velocity_cutoff
     if not (isinstance(duration, (int, float, np.floating, np.integer)) and np.isfinite(duration) and duration >= 0):
         raise ValueError(f"duration must be a non-negative number of seconds, got {duration!r}")
     if not (np.isfinite(velocity_cutoff) and velocity_cutoff > 0):
@@ -169,7 +175,7 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
     t[0], q[0], qd[0] = 0.0, rig.q, rig.qd
     q_meas = rig.counts_to_angles(rig.encoder_counts())
     rate = np.zeros_like(q_meas)
-    alpha = 1.0 - np.exp(-2 * np.pi * velocity_cutoff * dt)
+    alpha = float(laws.filter_coefficient(velocity_cutoff, dt))
     controller.reset()
     for k in range(n):
         target = sp_at if series is None else series[min(k, len(series) - 1)]

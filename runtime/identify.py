@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -150,9 +152,6 @@ def fit_friction(robot: Robot, measurements=None, readout_time=DEFAULT_READOUT_T
     breakaway = coulomb + s (torque_max - coulomb), s in [0, 1]. Returns the friction, the
     simulated and measured errors (deg), their RMS, the bounds and the read-out time.
     """
-    import sys
-    import time
-
     from scipy.optimize import differential_evolution
 
     if not (np.isfinite(readout_time) and readout_time > 0.1):

@@ -36,10 +36,16 @@ with ``input="motor_torque"``. Outputs: [psi11, psi21] (rad). Time in s.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .robot import Robot
+from fivebar.description import DEFAULT_DERIVATIVE_CUTOFF
+from fivebar.generated import laws
+
+if TYPE_CHECKING:  # (robot.py imports this module for Robot.linearize: no import at run time)
+    from .robot import Robot
 
 __all__ = ["LinearModel", "linearize", "gravity_stiffness", "pid_transfer", "pid_closed_loop", "held_joint_loop",
            "DRIVES", "INPUTS"]
@@ -177,7 +183,7 @@ def linearize(robot: Robot, q, viscous=None, drive: str = "thesis", input: str =
         For a bad pose, option or coefficient; the model's typed errors
         (ClosureError, SingularityError) for a pose outside the workspace or singular.
     """
-    if not isinstance(robot, Robot):
+    if not all(hasattr(robot, name) for name in ("reduced_terms", "reduced_inertia", "parameters", "full_coordinates")):
         raise TypeError(f"robot must be a fivebar Robot, got {type(robot).__name__}")
     if drive not in DRIVES:
         raise ValueError(f"drive must be one of {DRIVES}, got {drive!r}")
@@ -226,10 +232,10 @@ def _control():
 
 
 def _alpha(dt: float, derivative_cutoff) -> float:
-    return 1.0 if derivative_cutoff is None else 1.0 - float(np.exp(-2 * np.pi * derivative_cutoff * dt))
+    return float(laws.filter_coefficient(math.inf if derivative_cutoff is None else derivative_cutoff, dt))
 
 
-def pid_transfer(kp: float, ki: float, kd: float, dt: float, derivative_cutoff=200.0, derivative=True):
+def pid_transfer(kp: float, ki: float, kd: float, dt: float, derivative_cutoff=DEFAULT_DERIVATIVE_CUTOFF, derivative=True):
     """The linear part of :class:`fivebar.runtime.control.PID` as a discrete transfer function.
 
     C(z) = kp + ki dt z / (z - 1) + kd alpha (z - 1) / (dt (z - (1 - alpha))), alpha =
@@ -246,7 +252,7 @@ def pid_transfer(kp: float, ki: float, kd: float, dt: float, derivative_cutoff=2
     return c
 
 
-def pid_closed_loop(lin: LinearModel, gains, dt: float, derivative_cutoff=200.0):
+def pid_closed_loop(lin: LinearModel, gains, dt: float, derivative_cutoff=DEFAULT_DERIVATIVE_CUTOFF):
     """Set-point (rad) to joint angles (rad) under the runtime's PID, per joint, discrete.
 
     ``lin`` must take motor torques (``input="motor_torque"``); ``gains`` = (kp, ki, kd),

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .engine import c_rig_engine
 from .errors import STATUS_ERRORS, NonFiniteError, SingularityError
 from .robot import Robot
 
@@ -177,7 +178,6 @@ class Rig:
         self.stop_hits = np.zeros(self.batch, dtype=np.int64)
         self._engine = None
         if engine == "c" or (engine == "auto" and robot.backend == "c"):
-            from .engine import c_rig_engine
             self._engine = c_rig_engine(self, required=(engine == "c"))
 
     def _check_start(self):

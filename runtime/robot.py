@@ -22,6 +22,7 @@ from fivebar.contract import DEFAULT_SINGULAR_TOL  # |sin(angle 13-23)| below it
 from .backend import load_backend
 from .description import PARAMETER_ORDER, Parameters, load_description
 from .errors import STATUS_ERRORS, ClosureError, NonFiniteError, UnreachableError
+from .linear import linearize as linearize_about
 
 __all__ = ["Robot", "DEFAULT_SINGULAR_TOL"]
 
@@ -361,8 +362,7 @@ class Robot:
     def linearize(self, q, **options):
         """State-space model about the equilibrium pose q (rad), drive and gearbox included:
         see :func:`fivebar.runtime.linear.linearize` (``control.ss(*robot.linearize(q))``)."""
-        from .linear import linearize
-        return linearize(self, q, **options)
+        return linearize_about(self, q, **options)
 
     def kinetic_energy(self, q, qd) -> np.ndarray:
         """(..., 2), (..., 2) -> (...,) kinetic energy 1/2 q'^T M q' (J)."""

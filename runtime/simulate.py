@@ -27,92 +27,17 @@ per run the status and the step at which it failed.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from fivebar.contract import STATUS
 
-from .errors import STATUS_ERRORS, FivebarError, NonFiniteError
+from .engine import c_loop_engine
+from .errors import STATUS_ERRORS, NonFiniteError
+from .runs import (ENERGY_ATOL, ENERGY_RTOL, RUN_STATUS, SimulationError, StepRejectedError, Trajectory,  # noqa: F401
+                   log_steps, single_run_log)
 
 __all__ = ["Trajectory", "SimulationError", "StepRejectedError", "rk4", "integrate", "ENERGY_ATOL", "ENERGY_RTOL",
            "RUN_STATUS"]
-
-#: Step guard tolerances (J, and relative to the energy turned over in the step).
-ENERGY_ATOL = 1e-12
-ENERGY_RTOL = 1e-2
-#: Per-run status codes of a simulation.
-RUN_STATUS = {0: "ok", 1: "no_closure", 2: "singular", 3: "unreachable", 4: "nonfinite", 5: "step_rejected",
-              6: "torque_error"}
-
-
-@dataclass
-class Trajectory:
-    """Time (s), active angles (rad) and rates (rad/s): t (n,), q and qd (n, ..., 2);
-    optionally ``u``, the commanded input per sample (volts on the rig, N m in the ideal
-    simulation), (n, ..., 2)."""
-
-    t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    u: np.ndarray | None = None
-
-    def columns(self) -> dict:
-        """Named columns (1-D arrays); batch members get a suffix ``[k]``."""
-        cols = {"t_s": self.t}
-        batch = self.q.shape[1:-1]
-        for idx in np.ndindex(*batch) if batch else [()]:
-            tag = "" if not batch else "[" + ",".join(map(str, idx)) + "]"
-            for j, name in enumerate(("psi11", "psi21")):
-                cols[f"{name}_rad{tag}"] = self.q[(slice(None),) + idx + (j,)]
-                cols[f"d{name}_rad_s{tag}"] = self.qd[(slice(None),) + idx + (j,)]
-                if self.u is not None:
-                    cols[f"u{j}{tag}"] = self.u[(slice(None),) + idx + (j,)]
-        return cols
-
-    def save(self, path) -> None:
-        """Write the log as CSV (``.csv``) or NumPy archive (``.npz``), named columns."""
-        from pathlib import Path
-        path = Path(path)
-        cols = self.columns()
-        if path.suffix == ".npz":
-            np.savez(path, **cols)
-        elif path.suffix == ".csv":
-            data = np.column_stack(list(cols.values()))
-            np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
-        else:
-            raise ValueError(f"log files are .csv or .npz, got {path.name!r}")
-
-
-class StepRejectedError(FivebarError, RuntimeError):
-    """The step guard refused a step: the energy balance broke (see the module docstring)."""
-
-    def __init__(self, t: float, imbalance: float, scale: float, configuration):
-        self.t, self.imbalance, self.scale = float(t), float(imbalance), float(scale)
-        self.configuration = np.asarray(configuration, float).copy()
-        amount = (f" by {imbalance:.3g} J (tolerance {scale:.3g} J)" if np.isfinite(imbalance) else "")
-        super().__init__(
-            f"step guard: the energy balance broke{amount} in the step from "
-            f"t = {t:.6g} s at q = {np.array2string(self.configuration, precision=6)} rad -- a step across the "
-            "parallel singularity or an unstable step size; try a smaller dt")
-
-
-class SimulationError(FivebarError, RuntimeError):
-    """A simulation stopped early; ``log`` is the trajectory up to the failure, ``cause`` why.
-
-    ``status`` (batch shape, see RUN_STATUS) and ``failed_at`` (step index, -1 for runs that
-    finished) say which runs failed, how and when.
-    """
-
-    def __init__(self, log: Trajectory, cause: Exception, status=None, failed_at=None):
-        self.log = log
-        self.cause = cause
-        self.status = None if status is None else np.asarray(status)
-        self.failed_at = None if failed_at is None else np.asarray(failed_at)
-        n_failed = 1 if self.status is None else int(np.count_nonzero(self.status))
-        runs = "" if self.status is None or self.status.ndim == 0 else f" ({n_failed} of {self.status.size} runs failed)"
-        super().__init__(f"simulation stopped at t = {log.t[-1]:.6g} s after {len(log.t) - 1} logged samples{runs}: {cause}")
-
 
 def _check_state(value, name, what):
     arr = np.asarray(value, dtype=float)
@@ -188,25 +113,6 @@ def _cause(status, q, where, t):
     config = q[where] if q.ndim > 1 else q
     return STATUS_ERRORS.get(code, NonFiniteError)(config, where if status.ndim else (), int(np.count_nonzero(status)),
                                                    f"at t = {t:.6g} s")
-
-
-def log_steps(steps: int, log_every: int) -> list:
-    """The steps a log keeps: every ``log_every``-th and the last."""
-    keep = list(range(0, steps + 1, log_every))
-    if keep[-1] != steps:
-        keep.append(steps)
-    return keep
-
-
-def single_run_log(logs, failed_at: int, dt: float, frozen):
-    """One run's log (t, then per-sample arrays) cut at its last good sample, step
-    ``failed_at``; that sample is appended (``frozen``: its arrays) when it is off the grid."""
-    good = logs[0] <= failed_at * dt + 1e-12 * dt
-    logs = [a[good] for a in logs]
-    if failed_at >= 0 and (len(logs[0]) == 0 or logs[0][-1] < failed_at * dt - 1e-12 * dt):
-        logs = [np.append(logs[0], failed_at * dt)] + [np.concatenate([a, np.asarray(b)[None]])
-                                                      for a, b in zip(logs[1:], frozen)]
-    return logs
 
 
 def integrate(robot, q0, qd0, dt: float, steps: int, torque, log_every: int = 1, z0=None, dz=None,
@@ -308,7 +214,7 @@ def integrate(robot, q0, qd0, dt: float, steps: int, torque, log_every: int = 1,
             z = np.where(alive[..., None], z_new, z)
     except _TorqueFailure as fail:
         cause = fail.cause
-        status = np.where(alive, STATUS["controller_failed"], status)
+        status = np.where(alive, STATUS["torque_error"], status)
         failed_at = np.where(alive, k, failed_at)
     n = last_logged + 1
     logs = (t_log[:n], q_log[:n], qd_log[:n], z_log[:n], tau_log[:n])
@@ -380,5 +286,4 @@ def _c_engine(robot):
     """The generated closed loop of this robot, when its backend is C (else None)."""
     if robot.backend != "c":
         return None
-    from .engine import c_loop_engine
     return c_loop_engine(robot)

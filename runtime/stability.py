@@ -21,8 +21,13 @@ friction sticks it is "stable only through friction".
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.linalg import expm
+
+from fivebar.description import DEFAULT_DERIVATIVE_CUTOFF
+from fivebar.generated import laws
 
 from .robot import Robot
 
@@ -49,7 +54,7 @@ def plant_matrices(robot: Robot, pose, rotor_inertia=None, viscous=None, gravity
     return M, np.diag(b), K
 
 
-def closed_loop_matrix(M, B, K, gains, sample_period, gear_ratio, derivative_cutoff=200.0):
+def closed_loop_matrix(M, B, K, gains, sample_period, gear_ratio, derivative_cutoff=DEFAULT_DERIVATIVE_CUTOFF):
     """The 10 x 10 map of (dq, dq', e_prev, d, I) over one sample period.
 
     M, B, K (2, 2) joint side (see :func:`plant_matrices`); gains = (kp, ki, kd), each (2,),
@@ -65,7 +70,7 @@ def closed_loop_matrix(M, B, K, gains, sample_period, gear_ratio, derivative_cut
     aug[:4, :4], aug[:4, 4:] = A * T, Bc * T
     E = expm(aug)
     Ad, Bd = E[:4, :4], E[:4, 4:]
-    alpha = 1.0 if derivative_cutoff is None else 1.0 - np.exp(-2 * np.pi * derivative_cutoff * T)
+    alpha = float(laws.filter_coefficient(math.inf if derivative_cutoff is None else derivative_cutoff, T))
     I2, Z = np.eye(2), np.zeros((2, 2))
     # Rows map z = (x (4), e_prev (2), d (2), I (2)) to the sample's e, d and I.
     e_row = np.hstack([-I2, Z, Z, Z, Z])
@@ -77,7 +82,7 @@ def closed_loop_matrix(M, B, K, gains, sample_period, gear_ratio, derivative_cut
 
 
 def spectral_radius(robot: Robot, pose, gains, sample_rate=None, rotor_inertia=None, viscous=None,
-                    derivative_cutoff=200.0) -> float:
+                    derivative_cutoff=DEFAULT_DERIVATIVE_CUTOFF) -> float:
     """max |z| of the linearised 1/sample_rate PID loop at ``pose`` (rad); < 1 is stable."""
     P = robot.parameters
     M, B, K = plant_matrices(robot, pose, rotor_inertia, viscous)

@@ -24,6 +24,7 @@ import time
 import numpy as np
 from scipy.optimize import brentq, differential_evolution
 
+from fivebar.description import load_description
 from fivebar.thesis_tables import TABLE11, TABLE12_GAINS, TABLE13_GAINS
 
 from .control import PID
@@ -130,8 +131,12 @@ def relay_test(robot: Robot, joint: int, pose, amplitude=0.02, duration=1.0, hol
     return {"ku": float(4 * amplitude / (np.pi * a)), "tu": period, "amplitude_rad": float(a)}
 
 
-def linearised_ultimate_gain(inertia: float, viscous: float, sample_period: float, gear_ratio: float = 50.0):
-    """Phase crossover of N Kp / (s (J s + b)) e^{-s T/2}: (Kcr motor side, Tcr)."""
+def linearised_ultimate_gain(inertia: float, viscous: float, sample_period: float, gear_ratio: float | None = None):
+    """Phase crossover of N Kp / (s (J s + b)) e^{-s T/2}: (Kcr motor side, Tcr).
+
+    ``gear_ratio`` N: by default the embedded description's (1:50)."""
+    if gear_ratio is None:
+        gear_ratio = load_description().gear_ratio
     J, b, T = inertia, max(viscous, 1e-12), sample_period
 
     def phase(w):

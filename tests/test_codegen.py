@@ -169,3 +169,44 @@ def test_status_codes_come_from_the_contract():
         assert f"#define FIVEBAR_STATUS_{name.upper()} {code}\n" in header
     loop = (GENERATED / "physical_loop.c").read_text()
     assert "st_run = FIVEBAR_STATUS_STEP_REJECTED" in loop and "st_run = 5" not in loop and "st_run = 6" not in loop
+
+
+def test_runtime_modules_import_no_circle():
+    """The runtime's modules form no import circle (engine <-> simulate and robot <-> linear were
+    two), counting imports inside functions too; only TYPE_CHECKING imports are left out."""
+    import ast
+    runtime = Path(str(resources.files("fivebar.runtime")))
+    graph = {}
+    for path in runtime.rglob("*.py"):
+        rel = path.relative_to(runtime).with_suffix("")
+        name = ".".join(("fivebar", "runtime") + rel.parts).removesuffix(".__init__")
+        package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        skip = {id(n) for node in ast.walk(tree) if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+                for n in ast.walk(node)}
+        deps = set()
+        for node in ast.walk(tree):
+            if id(node) in skip or not isinstance(node, ast.ImportFrom):
+                continue
+            base = package
+            for _ in range(max(node.level - 1, 0)):
+                base = base.rsplit(".", 1)[0]
+            module = (base + ("." + node.module if node.module else "")) if node.level else (node.module or "")
+            # "from .x import y": module x, or submodule x.y (only real modules are kept below).
+            deps |= {module} | {f"{module}.{alias.name}" for alias in node.names}
+        graph[name] = deps
+    graph = {k: {d for d in v if d in graph and d != k and not k.startswith(d + ".")} for k, v in graph.items()}
+    state: dict = {}
+
+    def visit(node, stack):
+        state[node] = "open"
+        for dep in sorted(graph[node]):
+            if state.get(dep) == "open":
+                raise AssertionError("import circle: " + " -> ".join(stack[stack.index(dep):] + [dep]))
+            if dep not in state:
+                visit(dep, stack + [dep])
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])

@@ -248,3 +248,29 @@ def test_pid_law_is_written_once():
     matlab = (generated / "matlab" / "physical_pid_step.m").read_text()
     assert "integral_new = " in matlab
     assert (generated / "laws.py").is_file()
+
+
+def test_filter_cutoffs_come_from_the_description(robot):
+    """[control] derivative_cutoff and velocity_cutoff of a description reach the PID bound to a rig
+    and run_on_rig's rate estimate; without [control] the defaults are 200 Hz and 50 Hz."""
+    import dataclasses
+    from fivebar.description import DEFAULT_DERIVATIVE_CUTOFF, DEFAULT_VELOCITY_CUTOFF
+    P = robot.parameters
+    assert (P.derivative_cutoff, P.velocity_cutoff) == (DEFAULT_DERIVATIVE_CUTOFF, DEFAULT_VELOCITY_CUTOFF) == (200.0, 50.0)
+    pid = PID(*TABLE13_GAINS, dt=1e-3)
+    assert pid.alpha == pytest.approx(1 - np.exp(-2 * np.pi * 200.0 * 1e-3))
+    slow = Robot(dataclasses.replace(P, derivative_cutoff=20.0), backend="c")
+    pid.bind(slow.parameters)
+    assert pid.alpha == pytest.approx(1 - np.exp(-2 * np.pi * 20.0 * 1e-3))
+    fixed = PID(*TABLE13_GAINS, dt=1e-3, derivative_cutoff=None)
+    fixed.bind(slow.parameters)
+    assert fixed.alpha == 1.0  # given explicitly: kept
+    # The rate estimate of a model-based run: a lower cut-off lags more, so the runs differ.
+    ctl = dict(kp=[85.0, 115.0], kd=[2.0, 2.0])
+    runs = [run_on_rig(Rig(Robot(dataclasses.replace(P, velocity_cutoff=fc), backend="c")),
+                       ModelBased(robot, **ctl), T10, 0.2) for fc in (50.0, 5.0)]
+    explicit = run_on_rig(Rig(robot), ModelBased(robot, **ctl), T10, 0.2, velocity_cutoff=5.0)
+    assert np.abs(runs[0].q - runs[1].q).max() > 1e-6
+    assert np.array_equal(runs[1].q, explicit.q)
+    with pytest.raises(ValueError, match="derivative_cutoff"):
+        PID(*TABLE13_GAINS, dt=1e-3, derivative_cutoff=-1.0)

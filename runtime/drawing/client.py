@@ -20,14 +20,12 @@ Controllers (``controller=``), all per joint on the motor side (volts = K_tt u, 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from fivebar.generated import laws
 
-from ..control import DERIVATIVE_CUTOFF
 from ..errors import FivebarError
 from ..tuning import TABLE13_GAINS
 from .defaults import CONTROLLERS
@@ -75,7 +73,7 @@ def _feedforward_motor(robot, plan):
 
 
 def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_module=None, card_id="0",
-           velocity_cutoff=50.0) -> Trace:
+           velocity_cutoff=None) -> Trace:
     """Draw ``plan`` through a HIL board; returns the encoder trace.
 
     Parameters
@@ -92,8 +90,9 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     hil_module : module, optional
         Providing HIL, HILError, Clock: ``fivebar.runtime.quarc`` by default, or
         ``quanser.hardware`` for the real card.
-    velocity_cutoff : float
-        Hz, first-order filter of the encoder rate (computed torque).
+    velocity_cutoff : float, optional
+        Hz, first-order filter of the encoder rate (computed torque); by default the
+        description's ``[control] velocity_cutoff``.
     """
     if controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
@@ -119,9 +118,9 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     # inertia (wn T = 0.3 at 1 kHz; 400 rad/s still stable on the emulated rig).
     wn = CT_NATURAL_FREQUENCY
     ct_kp, ct_kd, ct_ki = wn**2, 2 * CT_DAMPING * wn, CT_INTEGRAL * wn**2
-    alpha = 1.0 - math.exp(-2 * math.pi * velocity_cutoff * dt)
-    # The PID's derivative filter from its cut-off and this sample rate, as control.PID.
-    alpha_d = float(laws.filter_coefficient(DERIVATIVE_CUTOFF, dt))
+    alpha = float(laws.filter_coefficient(P.velocity_cutoff if velocity_cutoff is None else velocity_cutoff, dt))
+    # The PID's derivative filter from the description's cut-off and this sample rate, as control.PID.
+    alpha_d = float(laws.filter_coefficient(P.derivative_cutoff, dt))
     limit = vmax / ktt
 
     card = HIL("q4", card_id)
