@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import validation
+from fivebar.generated import laws
+
 from .control import PID
 from .errors import FivebarError, NonFiniteError
 from .rig import Rig
@@ -136,7 +138,7 @@ def _state(value, name, what):
     return arr
 
 
-def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff: float = 50.0) -> Trajectory:
+def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff: float | None = None) -> Trajectory:
     """Run ``controller`` on ``rig`` for ``duration`` s; one sample per board period.
 
     The controller sees the encoder angles (quantised) and, for model-based control, a
@@ -147,8 +149,12 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
     call of the generated loop. Anything that goes wrong (a controller that raises or
     returns NaN volts, ...) raises SimulationError with the log up to the last sample.
     A :class:`PID`'s period ``dt`` must be the board's (ArgumentError otherwise).
+    ``velocity_cutoff`` (Hz) of the rate estimate: by default the description's
+    (``[control] velocity_cutoff``, 50 Hz).
     """
     validation.rig_run_arguments(rig, controller, setpoint, duration)
+    if velocity_cutoff is None:
+        velocity_cutoff = rig.robot.parameters.velocity_cutoff
     if not (isinstance(duration, (int, float, np.floating, np.integer)) and np.isfinite(duration) and duration >= 0):
         raise ValueError(f"duration must be a non-negative number of seconds, got {duration!r}")
     if not (np.isfinite(velocity_cutoff) and velocity_cutoff > 0):
@@ -174,7 +180,7 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
     t[0], q[0], qd[0] = 0.0, rig.q, rig.qd
     q_meas = rig.counts_to_angles(rig.encoder_counts())
     rate = np.zeros_like(q_meas)
-    alpha = 1.0 - np.exp(-2 * np.pi * velocity_cutoff * dt)
+    alpha = float(laws.filter_coefficient(velocity_cutoff, dt))
     controller.reset()
     for k in range(n):
         target = sp_at if series is None else series[min(k, len(series) - 1)]

@@ -25,6 +25,7 @@ from .backend import load_backend
 from .description import PARAMETER_ORDER, Parameters, load_description
 from . import validation
 from .errors import STATUS_ERRORS, ClosureError, InputError, NonFiniteError, UnitWarning, UnreachableError
+from .linear import linearize as linearize_about
 
 __all__ = ["Robot", "DEFAULT_SINGULAR_TOL"]
 
@@ -398,8 +399,7 @@ class Robot:
     def linearize(self, q, **options):
         """State-space model about the equilibrium pose q (rad), drive and gearbox included:
         see :func:`fivebar.runtime.linear.linearize` (``control.ss(*robot.linearize(q))``)."""
-        from .linear import linearize
-        return linearize(self, q, **options)
+        return linearize_about(self, q, **options)
 
     def view(self, runs=(), title: str | None = None):
         """An interactive viewer page of this robot and ``runs`` (log paths or Trajectories):

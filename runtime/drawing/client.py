@@ -20,10 +20,11 @@ Controllers (``controller=``), all per joint on the motor side (volts = K_tt u, 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from fivebar.generated import laws
 
 from ..errors import FivebarError
 from ..tuning import TABLE13_GAINS
@@ -72,7 +73,7 @@ def _feedforward_motor(robot, plan):
 
 
 def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_module=None, card_id="0",
-           velocity_cutoff=50.0, progress=None, pen_lift=None) -> Trace:
+           velocity_cutoff=None, progress=None, pen_lift=None) -> Trace:
     """Draw ``plan`` through a HIL board; returns the encoder trace.
 
     Parameters
@@ -89,8 +90,9 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     hil_module : module, optional
         Providing HIL, HILError, Clock: ``fivebar.runtime.quarc`` by default, or
         ``quanser.hardware`` for the real card.
-    velocity_cutoff : float
-        Hz, first-order filter of the encoder rate (computed torque).
+    velocity_cutoff : float, optional
+        Hz, first-order filter of the encoder rate (computed torque); by default the
+        description's ``[control] velocity_cutoff``.
     progress : callable(k, n), optional
         Called every 500 samples with the samples done and their number. An interrupt
         (Ctrl-C) ends the run like a board error: the trace so far, ``failure`` saying so.
@@ -121,7 +123,10 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     # inertia (wn T = 0.3 at 1 kHz; 400 rad/s still stable on the emulated rig).
     wn = CT_NATURAL_FREQUENCY
     ct_kp, ct_kd, ct_ki = wn**2, 2 * CT_DAMPING * wn, CT_INTEGRAL * wn**2
-    alpha = 1.0 - math.exp(-2 * math.pi * velocity_cutoff * dt)
+    alpha = float(laws.filter_coefficient(P.velocity_cutoff if velocity_cutoff is None else velocity_cutoff, dt))
+    # The PID's derivative filter from the description's cut-off and this sample rate, as control.PID.
+    alpha_d = float(laws.filter_coefficient(P.derivative_cutoff, dt))
+    limit = vmax / ktt
 
     card = HIL("q4", card_id)
     channels = np.array([0, 1], dtype=np.uint32)
@@ -158,7 +163,7 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
             e = plan.q[k] - q
             if controller == "computed-torque":
                 qd_f += alpha * ((q - prev_q) / dt - qd_f)
-                d_f += 0.7 * ((e - prev_e) / dt - d_f)
+                d_f += alpha_d * ((e - prev_e) / dt - d_f)
                 M, bias = robot.reduced_terms(q, qd_f)
                 v = plan.qdd[k] + ct_kd * d_f + ct_kp * e + ct_ki * (integral + e * dt)
                 tau = (M + reflected * np.eye(2)) @ v + bias + fric[k]
@@ -166,13 +171,10 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
                 if not np.any(np.abs(u * ktt) > vmax):
                     integral = integral + e * dt
             else:
-                d_f += 0.7 * ((e - prev_e) / dt - d_f)
-                u = kp * e + ki_t * (integral + e * dt) + kd * d_f
-                if ff is not None:
-                    u = u + ff[k]
-                # Conditional integration: no further wind-up into saturation.
-                if not np.any(np.abs(u * ktt) > vmax):
-                    integral = integral + e * dt
+                # The PID of eq 6.7 (control.PID's law, generated from derive/laws.py): the
+                # feed-forward inside the saturation test, conditional integration per joint.
+                u, integral, d_f = laws.pid_step(e, prev_e, integral, d_f, kp, ki_t, kd,
+                                                 0.0 if ff is None else ff[k], dt, alpha_d, limit)
             volts[:] = np.clip(u * ktt, -vmax, vmax)
             prev_e, prev_q = e, q
             card.write_analog(channels, 2, volts)
