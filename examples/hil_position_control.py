@@ -16,9 +16,12 @@ task, write 0 V and close.
 import math
 import sys
 
-import numpy as np
+try:
+    import numpy as np
 
-from fivebar.runtime.quarc import HIL, HILError, Clock
+    from fivebar.runtime.quarc import HIL, HILError, Clock
+except ModuleNotFoundError as exc:  # a Python without fivebar: say how to run it
+    sys.exit(f"examples/hil_position_control.py: {exc}; run it with the project's venv, from the repository root: `make venv`, then `.venv/bin/python examples/hil_position_control.py` (or `. .venv/bin/activate` first)")
 
 CALIBRATION_DEG = (150.0, 30.0)        # Table 14: the encoders read zero here
 COUNTS_PER_REV = 4096                  # X4 quadrature on the joint shafts

@@ -18,7 +18,11 @@ import math
 import sys
 import time
 
-from quanser.hardware import HIL, HILError
+try:
+    from quanser.hardware import HIL, HILError
+except ModuleNotFoundError as exc:  # neither Quanser's API nor `fivebar hil run`: say how to run it
+    sys.exit(f"examples/hil_sleep_paced.py: {exc} (Quanser's API for the real card); on the emulated Q4 run it as "
+             "`.venv/bin/fivebar hil run examples/hil_sleep_paced.py` (after `make venv`), which serves quanser.hardware")
 
 CALIBRATION_DEG = (150.0, 30.0)  # Table 14: the encoders are zeroed here
 COUNTS_PER_REV = 4096

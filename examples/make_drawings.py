@@ -15,7 +15,10 @@ import math
 import sys
 from pathlib import Path
 
-import ezdxf
+try:
+    import ezdxf
+except ModuleNotFoundError as exc:  # a Python without the project's dependencies: say how to run it
+    sys.exit(f"examples/make_drawings.py: {exc}; run it with the project's venv, from the repository root: `make venv`, then `.venv/bin/python examples/make_drawings.py` (or `. .venv/bin/activate` first)")
 
 
 def _new():

@@ -10,14 +10,18 @@ emulated rig -- applies Table 4's PID rule and reports the step metrics of the r
 """
 from __future__ import annotations
 
+import sys
 import warnings
 
-import control
-import numpy as np
+try:
+    import control
+    import numpy as np
 
-from fivebar.runtime import Robot
-from fivebar.runtime.linear import held_joint_loop, linearize, pid_closed_loop
-from fivebar.runtime.tuning import TABLE13_GAINS, linearised_ultimate_gain, zn_gains
+    from fivebar.runtime import Robot
+    from fivebar.runtime.linear import held_joint_loop, linearize, pid_closed_loop
+    from fivebar.runtime.tuning import TABLE13_GAINS, linearised_ultimate_gain, zn_gains
+except ModuleNotFoundError as exc:  # a Python without fivebar or python-control: say how to run it
+    sys.exit(f"examples/python_control.py: {exc}; run it with the project's venv, from the repository root: `make venv`, then `.venv/bin/python examples/python_control.py` (or `. .venv/bin/activate` first) (make venv installs python-control too)")
 
 TABLE10_POSE = np.radians([133.4, 41.7])  # rad
 

@@ -88,7 +88,7 @@ def test_device_is_refused():
     _expect(lambda: load_description("/dev/zero"), "/dev/zero", "<file>", "is not a regular file")
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root reads any file")
+@pytest.mark.skipif(os.geteuid() == 0, reason="root reads any file: run the tests as a normal user to check unreadable files")
 def test_unreadable_file(tmp_path):
     path = _write(tmp_path, DEFAULT_TEXT)
     path.chmod(0)

@@ -1,5 +1,6 @@
 """The appendix diff: transcription, readings, repairs and every verdict, pinned."""
 import json
+import os
 from importlib import resources
 from pathlib import Path
 
@@ -10,7 +11,9 @@ from fivebar.derive.appendix import latex
 from fivebar.derive.appendix.printed import PRINTED
 from fivebar.derive.appendix.readings import REPAIRS, Edit, RepairError, check_repair
 
-SEED = Path(__file__).resolve().parents[2] / "shared" / "seed" / "000_ab7580bf32ca3fde.txt"
+#: The thesis as text: $FIVEBAR_THESIS_TEXT, else the seed file beside the checkout's parent.
+SEED = Path(os.environ.get("FIVEBAR_THESIS_TEXT") or
+            Path(__file__).resolve().parents[2] / "shared" / "seed" / "000_ab7580bf32ca3fde.txt")
 
 # Every (entry, reading, variant) -> (verdict, holds_for). A change of transcription,
 # repair or derivation that moves any verdict fails here.
@@ -210,7 +213,7 @@ def test_committed_report_is_fresh(report):
     assert committed == json.loads(json.dumps(report)), "run `make diff-appendix`"
 
 
-@pytest.mark.skipif(not SEED.exists(), reason="the seed thesis is not beside the checkout")
+@pytest.mark.skipif(not SEED.exists(), reason=f"the thesis text is not at {SEED}: set FIVEBAR_THESIS_TEXT to its .txt to run this test")
 def test_transcription_is_verbatim():
     text = SEED.read_text(encoding="utf-8")
     for entry_id, printed in PRINTED.items():

@@ -19,7 +19,7 @@ from reference import sample_states
 
 GENERATED = Path(str(resources.files("fivebar.generated")))
 CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
-needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler on PATH (install gcc, or set CC)")
 
 
 def test_generation_is_deterministic_under_any_hash_seed(tmp_path):

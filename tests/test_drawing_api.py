@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-ezdxf = pytest.importorskip("ezdxf")
+ezdxf = pytest.importorskip("ezdxf", reason="ezdxf is not installed (pip install ezdxf, or make venv)")
 
 from fivebar.runtime.drawing.cli import main  # noqa: E402
 from fivebar.runtime.drawing.api import SUMMARY_KEYS, TRACE_COLUMNS  # noqa: E402

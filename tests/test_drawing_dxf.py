@@ -5,7 +5,7 @@ import warnings
 import numpy as np
 import pytest
 
-ezdxf = pytest.importorskip("ezdxf")
+ezdxf = pytest.importorskip("ezdxf", reason="ezdxf is not installed (pip install ezdxf, or make venv)")
 
 from fivebar.runtime.drawing.dxf import DrawingError, DrawingWarning, flatten, order_strokes, read_dxf  # noqa: E402
 

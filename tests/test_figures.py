@@ -134,7 +134,7 @@ def _summary():
 
 
 def test_rig_doc_is_what_the_committed_summary_gives():
-    pytest.importorskip("jinja2")
+    pytest.importorskip("jinja2", reason="jinja2 is not installed (pip install -e '.[test]', or make venv)")
     from fivebar.runtime.rigdoc import render_rig_doc
     assert (ROOT / "docs" / "rig.md").read_text() == render_rig_doc(_summary()), \
         "docs/rig.md is stale: run `python -m fivebar.runtime.rigdoc` (after make demo: --from out/demo/summary.json)"

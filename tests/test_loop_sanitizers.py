@@ -13,7 +13,7 @@ from fivebar.runtime import Robot
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler on PATH (install gcc, or set CC)")
 def test_generated_loop_is_sanitizer_clean_and_warning_free(tmp_path):
     exe = tmp_path / "loop_driver"
     cmd = ["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1", "-g",

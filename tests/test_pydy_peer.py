@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("pydy")
+pytest.importorskip("pydy", reason="the PyDy peer is not installed: .venv/bin/pip install -e '.[bench]' (pydy, cython)")
 
 from fivebar.runtime import Robot  # noqa: E402
 from fivebar.runtime.experiment import ideal_pid  # noqa: E402

@@ -136,7 +136,7 @@ def test_robot_reports_overflow_as_a_typed_error(robot):
         fast(q, qd, tau)
 
 
-@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler on PATH (install gcc, or set CC)")
 def test_generated_c_is_sanitizer_clean_on_hostile_inputs(robot, tmp_path):
     """The standalone program under AddressSanitizer and UBSan, fed NaN, inf, 1e300 and
     out-of-workspace states: no report, and the statuses the NumPy backend gives."""

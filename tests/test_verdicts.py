@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-pytest.importorskip("sympy")
+pytest.importorskip("sympy", reason="sympy is not installed (pip install -e '.[test]', or make venv)")
 
 from fivebar.derive.appendix.verdicts import table6_hypotheses, table7_hypotheses  # noqa: E402
 from fivebar.runtime.units import m_to_mm, mm_to_m  # noqa: E402
