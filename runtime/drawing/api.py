@@ -125,6 +125,9 @@ def _check_out(out: Path) -> Path:
     try:
         parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=parent))
+        mask = os.umask(0)  # mkdtemp makes 0700; the folder it becomes follows the umask, as mkdir's do
+        os.umask(mask)
+        os.chmod(tmp, 0o777 & ~mask)
     except OSError as exc:
         raise DrawingError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
     return tmp
