@@ -41,6 +41,11 @@ def save(fig, stem, formats=("png", "svg"), dpi=150):
     return paths
 
 
+def _legend_below(ax, ncol=3):
+    """The legend under the axes, outside the data (figs 42-44 oscillate across the whole panel)."""
+    return ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=ncol, frameon=False)
+
+
 def _mechanism_points(P, qt):
     """Bases, elbows, closure point and tool (m) of the full coordinates qt (4,)."""
     q11, q21, q12, q22 = qt
@@ -108,7 +113,7 @@ def ultimate_gain_runs(t, responses, setpoints, gains, kcr, tcr, thesis=None,
     gains in ``gains[j]`` (N m/rad, motor side); setpoints[j] (rad); kcr, tcr per joint
     (the measured ultimate gain and period); thesis: optional per-joint (Kcr, Tcr).
     """
-    fig, axes = _subplots(1, len(responses), figsize=(6.0 * len(responses), 3.8), squeeze=False)
+    fig, axes = _subplots(1, len(responses), figsize=(6.0 * len(responses), 4.6), squeeze=False)
     for j, ax in enumerate(axes[0]):
         q = rad_to_deg(np.asarray(responses[j], float))
         for g, kp in enumerate(gains[j]):
@@ -123,7 +128,7 @@ def ultimate_gain_runs(t, responses, setpoints, gains, kcr, tcr, thesis=None,
         ax.set_xlabel("t (s)")
         ax.set_ylabel(JOINT_LABELS[j])
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+        _legend_below(ax)
     fig.suptitle(suptitle, fontsize=10)
     fig.tight_layout()
     return fig
@@ -138,7 +143,7 @@ def joint_responses(t, q, setpoint, labels, suptitle):
     if q.ndim == 2:
         q = q[:, None, :]
     sp = np.broadcast_to(np.asarray(setpoint, float), q.shape[1:])
-    fig, axes = _subplots(1, 2, figsize=(11, 3.8), squeeze=False)
+    fig, axes = _subplots(1, 2, figsize=(11, 4.4), squeeze=False)
     for j, ax in enumerate(axes[0]):
         for b, label in enumerate(labels):
             ax.plot(t, rad_to_deg(q[:, b, j]), lw=1.1, label=label)
@@ -148,7 +153,7 @@ def joint_responses(t, q, setpoint, labels, suptitle):
         ax.set_xlabel("t (s)")
         ax.set_ylabel(JOINT_LABELS[j])
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        _legend_below(ax)
     fig.suptitle(suptitle, fontsize=10)
     fig.tight_layout()
     return fig
