@@ -199,9 +199,9 @@ def _install(built: Path, target: Path, meta: dict) -> None:
     os.replace(tmp_meta, target.with_suffix(".json"))
 
 
-#: What the first compile of a variant's library takes (measured: 7 s on 2 cores at load
-#: 1.7; the extension for single calls about 2 s more), for the progress line.
-COMPILE_SECONDS_HINT = "10 s, longer on a busy machine"
+#: What the first compile of a variant's library takes, for the progress line (seen: 6-7 s
+#: on 2 cores at load 1.7, 46 s niced at load 8; the extension for single calls 1-7 s more).
+COMPILE_SECONDS_HINT = "10 s on an idle machine, up to a minute on a busy one"
 
 
 def _progress(text: str) -> float:

@@ -367,13 +367,13 @@ def _campaign(robot, out, progress, tuned, thesis, written):
         model.save(out / f"model_{mounting}_table13.csv")
         models[mounting] = {"rows": _metrics_rows(model, q0, sps, table, spds, False)}
         for cname, make in controllers.items():
-            progress(f"emulated rig, {mounting}: {cname} to {len(sps)} set-points")
+            duration = READOUT_TIMES[-1] if cname.startswith("thesis") else readout
+            progress(f"emulated rig, {mounting}: {cname} to {len(sps)} set-points, {duration:g} s each")
             rig = Rig(rob, batch=(len(sps),))
             if make is None:
                 ctrl = ModelBased(rob, kp=[85.0, 115.0], kd=[2.0, 2.0], mode="pd+g", gear_ratio=P.gear_ratio, **_drive(P))
             else:
                 ctrl = make()
-            duration = READOUT_TIMES[-1] if cname.startswith("thesis") else readout
             traj = run_on_rig(rig, ctrl, sps, duration)
             tag = f"{mounting}_{cname.split(' ')[0]}"
             first = _until(traj, readout)
@@ -382,6 +382,8 @@ def _campaign(robot, out, progress, tuned, thesis, written):
             if cname.startswith("thesis"):
                 later[mounting] = {f"{t:g}": [r["error_deg"] for r in _metrics_rows(_until(traj, t), q0, sps, table, spds, False)]
                                    for t in READOUT_TIMES}
+                progress(f"figures of Table {15 if mounting == 'horizontal' else 16}: model and rig overlaid, "
+                         f"{len(spds)} PNG + SVG")
                 for k, spd in enumerate(spds):
                     n = next(fig_no)
                     title = (f"Fig. {n}: ({spd[0]}°, {spd[1]}°){' (vertical)' if mounting == 'vertical' else ''}, "
