@@ -26,6 +26,7 @@ help:
 	@echo "make bench            benchmarks; figures written to out/bench/results.json (bench/results.json is the committed record); reports missed targets, exits 0"
 	@echo "make bench-check      the benchmarks, failing when a target is missed"
 	@echo "make clean            remove .venv and out/"
+	@echo "make help             this list"
 	@echo "the command line: $(VENV)/bin/fivebar --help (or '. $(VENV)/bin/activate', then fivebar)"
 
 # Once per clone: pip's own lines show each package as it is collected and installed.

@@ -66,3 +66,15 @@ def test_readme_cli_example_verbatim(command, comment, expected, tmp_path, monke
     got = (out + err).splitlines()
     assert got == expected, f"README: $ {command}\nexpected:\n" + "\n".join(expected) + "\ngot:\n" + "\n".join(got)
 
+
+
+def test_make_help_lists_every_target_the_readme_names():
+    import shutil
+    import subprocess
+    if shutil.which("make") is None:
+        pytest.skip("make is not installed")
+    named = set(re.findall(r"`make ([a-z][a-z-]*)", README)) | set(re.findall(r"^make ([a-z][a-z-]*)", README, flags=re.M))
+    assert {"demo", "test", "bench", "bench-check", "docs", "check-docs"} <= named
+    listed = subprocess.run(["make", "-s", "help"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    missing = sorted(t for t in named if not re.search(rf"^make {re.escape(t)}\b", listed, flags=re.M))
+    assert not missing, f"make help does not list {missing}"
