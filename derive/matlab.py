@@ -19,8 +19,15 @@ entries), so a new function or a new stage needs nothing here. Conventions of th
 - Mode arguments (assembly, singular_tol, working modes) are optional trailing
   arguments with the embedded description's defaults.
 - ``status`` (int32) uses the generated modules' codes; a failed guard returns at once
-  with ``out`` all zeros and the code in ``status``. Called with one output, a failed
-  guard raises an error (``fivebar:<status name>``): never a silent NaN.
+  with ``out`` all zeros and the code in ``status``; a result that is not finite (inputs
+  so large that the model overflows) is status 4, as in the C and NumPy modules. Called
+  with one output, a nonzero status raises an error (``fivebar:<status name>``): never a
+  silent NaN.
+- Arguments are validated before anything is computed, each refusal an error with an
+  identifier: ``fivebar:type`` (not a real double: complex, char, cell, logical, integer
+  types), ``fivebar:size`` (wrong number of entries), ``fivebar:mode`` (an assembly or
+  working mode other than +1 or -1), ``fivebar:tolerance`` (singular_tol outside
+  [singular_tol_min, 1), the runtime's range). A non-finite input is status 4.
 - Fixed sizes, scalar arithmetic, no toolboxes: fit for a Simulink MATLAB Function block
   (MATLAB Coder / Simulink Coder, and so QUARC's external mode).
 """
@@ -44,7 +51,7 @@ EXTENSION = "extended_parameters"
 _RESERVED = frozenset("""
 break case catch classdef continue else elseif end for function global if otherwise parfor
 persistent return spmd switch try while abs atan2 cos sin sqrt sign exp log pi error zeros
-int32 nargin nargout numel double isfinite any all eye inf nan out status p pk
+int32 nargin nargout numel double isfinite any all eye inf nan out status p pk pk_status isa isreal class
 """.split())
 
 
@@ -92,8 +99,13 @@ STATUS_TEXT = {
 }
 
 
+#: How each scalar argument is checked: "sign" (+1 or -1) or "tolerance" (in [min, 1)); any
+#: other scalar must be a finite real double.
+SCALAR_RULES = {"assembly": "sign", "working1": "sign", "working2": "sign", "singular_tol": "tolerance"}
+
+
 def matlab_function_data(cf: CompiledFunction, variant: str, scalar_defaults: dict, n_params: int,
-                         extension: str | None = None) -> dict:
+                         extension: str | None = None, singular_tol_min: float = 0.0) -> dict:
     """Plain data (strings and numbers) of one compiled function for templates/matlab_function.m.j2.
 
     ``scalar_defaults`` maps scalar input names to the default printed in the file (a
@@ -118,7 +130,8 @@ def matlab_function_data(cf: CompiledFunction, variant: str, scalar_defaults: di
     scalars = []
     for s in spec.scalars:
         default = scalar_defaults.get(s.name)
-        scalars.append({"name": s.name, "doc": s.doc, "default": default, "used": s.symbol in cf.used_symbols})
+        scalars.append({"name": s.name, "doc": s.doc, "default": default, "used": s.symbol in cf.used_symbols,
+                        "rule": SCALAR_RULES.get(s.name, "number"), "minimum": _num(singular_tol_min)})
     required = len(arrays) + sum(1 for s in scalars if s["default"] is None)
     # Optional scalars must trail the required ones.
     seen_optional = False
@@ -148,13 +161,13 @@ def matlab_function_data(cf: CompiledFunction, variant: str, scalar_defaults: di
 
 
 def matlab_files(compiled: list[CompiledFunction], variant: str, common: dict, render, params,
-                 singular_tol: float) -> dict[str, str]:
+                 singular_tol: float, singular_tol_min: float = 0.0) -> dict[str, str]:
     """Every ``.m`` file of one variant: {"matlab/<variant>_<name>.m": text}.
 
     ``common`` is regenerate's shared template data (hash, inputs, parameter names,
     defaults, status codes); ``render(template, **data)`` renders a template; ``params``
     the embedded description (rig defaults for the controllers); ``singular_tol`` the
-    runtime's default tolerance.
+    runtime's default tolerance, ``singular_tol_min`` the smallest it accepts.
     """
     defaults = {"assembly": _num(params.assembly), "working1": _num(params.working[0]),
                 "working2": _num(params.working[1]), "singular_tol": _num(singular_tol)}
@@ -163,11 +176,12 @@ def matlab_files(compiled: list[CompiledFunction], variant: str, common: dict, r
     extension = f"{variant}_{EXTENSION}" if EXTENSION in names else None
     data = dict(common, variant=variant, lead="%", title="",
                 status_codes=sorted(MATLAB_STATUS.items(), key=lambda kv: kv[1]),
-                nonfinite=MATLAB_STATUS["nonfinite"])
+                nonfinite=MATLAB_STATUS["nonfinite"], singular_tol_min=_num(singular_tol_min))
     files = {}
     fdata = {}
     for cf in compiled:
-        f = matlab_function_data(cf, variant, defaults, n_params, extension if cf.spec.name != EXTENSION else None)
+        f = matlab_function_data(cf, variant, defaults, n_params, extension if cf.spec.name != EXTENSION else None,
+                                 singular_tol_min)
         fdata[f["name"]] = f
         files[f"matlab/{f['m_name']}.m"] = render(
             "matlab_function.m.j2", f=f, **dict(data, title=f"{f['m_name']}: {f['summary']}"))

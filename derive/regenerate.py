@@ -26,6 +26,7 @@ import sympy as sp
 from fivebar.runtime.description import PARAMETER_ORDER, default_description_path, load_description
 from fivebar.runtime.provenance import MANIFEST_NAME, input_files, inputs_hash
 from fivebar.runtime.robot import DEFAULT_SINGULAR_TOL
+from fivebar.runtime.validation import SINGULAR_TOL_MIN
 
 from .baseline import BASELINE_COMMIT, BEFORE_STAGING
 from .codegen import compile_module, extended_data, function_data, render
@@ -104,7 +105,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
         matlab_common = dict(common, default_parameters=[repr(v) for v in params.vector()],
                              default_source=f"robots/{default_description_path().name}")
         out.update(matlab_files(compiled + _extension_function(variant), variant, matlab_common, render, params,
-                                DEFAULT_SINGULAR_TOL))
+                                DEFAULT_SINGULAR_TOL, SINGULAR_TOL_MIN))
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
                                extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",

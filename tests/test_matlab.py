@@ -368,7 +368,7 @@ def test_kernels_on_an_extended_parameter_vector_take_the_plain_one(tmp_path):
     files = _render_demo(compiled)
     text = files["matlab/demo_demo.m"]
     assert text.startswith("function [out, status] = demo_demo(q, p)")
-    assert "pk = demo_extended_parameters(p);" in text
+    assert "[pk, pk_status] = demo_extended_parameters(p);" in text
     folder = tmp_path / "m"
     folder.mkdir()
     for name, body in files.items():
