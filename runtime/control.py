@@ -126,11 +126,11 @@ class ModelBased:
 
     def __init__(self, robot: Robot, kp, kd, mode: str = "pd+g", gear_ratio: float | None = None,
                  torque_to_voltage: float | None = None, v_limit: float | None = None, rotor_inertia_reflected=0.0):
-        if mode not in ("pd+g", "computed-torque"):
-            raise ValueError(f"mode must be 'pd+g' or 'computed-torque', got {mode!r}")
-        validation.controller_arguments("model-based gains", robot=robot, kp=kp, kd=kd, gear_ratio=gear_ratio,
+        validation.controller_arguments("model-based gains", robot=robot, mode=mode, kp=kp, kd=kd, gear_ratio=gear_ratio,
                                         torque_to_voltage=torque_to_voltage, v_limit=v_limit,
                                         rotor_inertia_reflected=rotor_inertia_reflected)
+        if mode not in ("pd+g", "computed-torque"):
+            raise ValueError(f"mode must be 'pd+g' or 'computed-torque', got {mode!r}")
         self.robot, self.mode = robot, mode
         self.kp, self.kd = np.asarray(kp, float), np.asarray(kd, float)
         P = robot.parameters  # drive constants default to the robot's own description

@@ -49,10 +49,10 @@ def ideal_pid(robot: Robot, q0, setpoint, gains, duration: float, dt: float = DE
     trajectory with u = joint torque. A run that fails (see :mod:`fivebar.runtime.simulate`)
     raises SimulationError carrying the log up to its last good sample.
     """
+    validation.simulation_arguments("ideal_pid", q0, setpoint=setpoint, gains=gains, dt=dt, duration=duration,
+                                    log_every=log_every, method=method)
     if method not in ("rk4", "solve_ivp"):
         raise ValueError(f"method must be 'rk4' or 'solve_ivp', got {method!r}")
-    validation.simulation_arguments("ideal_pid", q0, setpoint=setpoint, gains=gains, dt=dt, duration=duration,
-                                    log_every=log_every)
     kp, ki, kd = _gains(gains)
     N = robot.parameters.gear_ratio
     sp = _state(setpoint, "setpoint", "joint set-point in rad")
@@ -148,7 +148,7 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
     returns NaN volts, ...) raises SimulationError with the log up to the last sample.
     A :class:`PID`'s period ``dt`` must be the board's (ArgumentError otherwise).
     """
-    validation.rig_run_arguments(rig, controller, setpoint, duration)
+    validation.rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff)
     if not (isinstance(duration, (int, float, np.floating, np.integer)) and np.isfinite(duration) and duration >= 0):
         raise ValueError(f"duration must be a non-negative number of seconds, got {duration!r}")
     if not (np.isfinite(velocity_cutoff) and velocity_cutoff > 0):

@@ -107,7 +107,8 @@ class Rig:
                  encoder_side: str = "joint", stop_margin: float = STOP_MARGIN, engine: str = "auto"):
         if not isinstance(robot, Robot):
             raise TypeError(f"robot must be a fivebar Robot, got {type(robot).__name__}")
-        batch = validation.rig_arguments(batch, q0=q0, viscous=viscous, coulomb=coulomb, stiction=stiction,
+        batch = validation.rig_arguments(batch, robot, q0, drive, engine, encoder_side, substeps, sample_rate, counts_per_rev,
+                                         stop_margin, viscous=viscous, coulomb=coulomb, stiction=stiction,
                                          rotor_inertia=rotor_inertia)
         if drive not in ("thesis", "voltpaq"):
             raise ValueError(f"drive must be 'thesis' or 'voltpaq', got {drive!r}")

@@ -92,6 +92,7 @@ class Robot:
                  assembly: int | None = None, working_mode=None, singular_tol: float = DEFAULT_SINGULAR_TOL):
         if not isinstance(parameters, Parameters):
             raise TypeError(f"parameters must be a fivebar Parameters object, got {type(parameters).__name__}")
+        validation.robot_arguments(backend, model, assembly, working_mode, singular_tol)
         self.parameters = parameters
         self.model = model
         self._backend = load_backend(backend, model)
@@ -105,7 +106,6 @@ class Robot:
         if len(wm) != 2:
             raise ValueError(f"working_mode must be a pair of signs (+1 or -1), got {working_mode!r}")
         self.working_mode = (_sign(wm[0], "working_mode[0]"), _sign(wm[1], "working_mode[1]"))
-        validation.check_singular_tol(singular_tol)
         self.singular_tol = float(singular_tol)
 
     # --- construction -----------------------------------------------------------------

@@ -38,13 +38,18 @@ MEMORY_BUDGET: int | None = None
 #: A controller period and the board's agree when they differ by less than this (relative).
 PERIOD_RTOL = 1e-9
 
-_NUMERIC_KINDS = "fiub"  # float, signed and unsigned int, bool
+#: Default of the optional checks' arguments: "not given" (None is a value, and refused).
+_MISSING = object()
+
+_NUMERIC_KINDS = "fiu"  # float, signed and unsigned int (booleans are not numbers here)
 
 
 def _kind_error(name, what, arr, value):
     if arr.dtype.kind == "c":
         return ArgumentError(name, f"{name} must be real ({what}), got complex values (dtype {arr.dtype}); "
                                    "pass the real part explicitly if that is what is meant")
+    if arr.dtype.kind == "b":
+        return ArgumentError(name, f"{name} must be numbers ({what}), got booleans {_short(value)}")
     return ArgumentError(name, f"{name} must be an array of numbers ({what}), got {_short(value)}")
 
 
@@ -74,7 +79,7 @@ def real_array(value, name: str, what: str, size: int | None = None, finite: boo
         items = arr.ravel()
         if any(isinstance(v, (complex, np.complexfloating)) for v in items):
             raise _kind_error(name, what, np.asarray(0j), value)
-        if not all(isinstance(v, numbers.Real) for v in items):
+        if not all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) for v in items):
             raise _kind_error(name, what, arr, value)
         arr = arr.astype(np.float64)
     arr = np.asarray(arr, dtype=np.float64)
@@ -319,27 +324,29 @@ def check_singular_tol(value) -> float:
 
 # --- the entry points' checks, one call at the top of each ------------------------------------
 
-def fit(value, target: tuple, name: str, what: str, whose: str, finite: bool = True) -> np.ndarray:
+def fit(value, target: tuple, name: str, what: str, whose: str, finite: bool = True, size=None) -> np.ndarray:
     """``value`` as a real array that broadcasts to ``target`` (ShapeError naming ``whose`` shape)."""
-    arr = real_array(value, name, what, finite=finite)
+    arr = real_array(value, name, what, size, finite=finite)
     agree(target, whose, **{name: arr.shape})
     return arr
 
 
-def simulation_arguments(caller: str, q0, qd0=None, torque=None, setpoint=None, gains=None, dt=None, steps=None,
-                         duration=None, log_every=1) -> tuple:
+def simulation_arguments(caller: str, q0, qd0=_MISSING, torque=None, setpoint=_MISSING, gains=_MISSING, dt=None,
+                         steps=None, duration=None, log_every=1, method=_MISSING) -> tuple:
     """Everything rk4 and ideal_pid are given, checked before any work: real finite states
     and gains whose batch shapes agree (named), a positive step, a whole number of steps (or
     a duration), log_every a whole number >= 1, and a log that fits in memory. Returns the
     state shape."""
+    if method is not _MISSING:
+        choice(method, "method", ("rk4", "solve_ivp"))
     shapes = {"q0": real_array(q0, "q0", "initial active angles in rad", 2).shape}
-    if qd0 is not None:
+    if qd0 is not _MISSING:
         shapes["qd0"] = real_array(qd0, "qd0", "initial active rates in rad/s", 2).shape
-    if setpoint is not None:
+    if setpoint is not _MISSING:
         shapes["setpoint"] = real_array(setpoint, "setpoint", "joint set-point in rad", 2).shape
     if torque is not None and not callable(torque):
         shapes["torque"] = real_array(torque, "torque", "active joint torques in N m").shape
-    if gains is not None:
+    if gains is not _MISSING:
         try:
             kp, ki, kd = gains
         except (TypeError, ValueError):
@@ -350,7 +357,7 @@ def simulation_arguments(caller: str, q0, qd0=None, torque=None, setpoint=None, 
             shapes[name] = g.shape
     shape = agree(**shapes)
     dt = positive_number(dt, "dt", "s")
-    log_every = whole_number(log_every, "log_every", 1)
+    log_every = whole_number(log_every, "log_every", 1, MAX_STEPS)
     if duration is not None:
         duration = positive_number(duration, "duration", "s", allow_zero=True)
         steps, argument = duration / dt, "duration"
@@ -366,19 +373,53 @@ def simulation_arguments(caller: str, q0, qd0=None, torque=None, setpoint=None, 
     return shape
 
 
-def rig_arguments(batch, **per_rig) -> tuple:
-    """Rig(...)'s batch (whole sizes >= 1) and everything given per rig (q0, friction,
-    rotor inertia), which must broadcast to batch + (2,). Returns the batch."""
+def choice(value, name: str, options: tuple):
+    """``value`` when it is one of ``options`` (strings), else ArgumentError listing them."""
+    if not (isinstance(value, str) and value in options):
+        raise ArgumentError(name, f"{name} must be one of {', '.join(repr(o) for o in options)}, got {_short(value)}")
+    return value
+
+
+def rig_arguments(batch, robot=None, q0=None, drive="thesis", engine="auto", encoder_side="joint", substeps=2,
+                  sample_rate=None, counts_per_rev=None, stop_margin=0.05, **per_rig) -> tuple:
+    """Rig(...)'s arguments: the batch (whole sizes >= 1, a state that fits in memory), q0
+    (finite angles) and everything given per rig (friction, rotor inertia: finite, >= 0),
+    which must broadcast to batch + (2,); the options by name. Returns the batch."""
     batch = batch_shape(batch)
     check_run_size("Rig", 1, batch, 16, "make the batch smaller", "batch", noun="the state of this batch of rigs")
     target = batch + (2,)
+    whose = f"the rig's batch {batch}"
+    if q0 is not None:
+        fit(q0, target, "q0", "start pose, active angles in rad", whose, size=2)
     for name, value in per_rig.items():
         if value is not None:
-            fit(value, target, name, "per rig and joint", f"the rig's batch {batch}", finite=False)
+            arr = fit(value, target, name, "per rig and joint", whose, finite=False)
+            if not np.isfinite(arr).all() or np.any(arr < 0):
+                raise ArgumentError(name, f"{name} must be finite and >= 0 (per rig and joint), got {_short(value)}")
+    choice(drive, "drive", ("thesis", "voltpaq"))
+    choice(engine, "engine", ("auto", "c", "numpy"))
+    choice(encoder_side, "encoder_side", ("joint", "motor"))
+    whole_number(substeps, "substeps", 1, 10**6)
+    if sample_rate is not None:
+        positive_number(sample_rate, "sample_rate", "Hz")
+    if counts_per_rev is not None:
+        whole_number(counts_per_rev, "counts_per_rev", 1, 2**53)
+    low = getattr(robot, "singular_tol", 0.0)
+    ok = (not isinstance(stop_margin, (bool, np.bool_)) and isinstance(stop_margin, numbers.Real)
+          and low <= stop_margin < 1)
+    if not ok:
+        raise ArgumentError("stop_margin", f"stop_margin must be in [singular_tol, 1) = [{low:g}, 1) (|sin| of the "
+                                           f"stop before the singularity), got {_short(stop_margin)}")
+    stiction, coulomb = per_rig.get("stiction"), per_rig.get("coulomb")
+    if stiction is not None and robot is not None:
+        floor = np.asarray(robot.parameters.coulomb if coulomb is None else coulomb, float)
+        if np.any(np.broadcast_to(np.asarray(stiction, float), target) < np.broadcast_to(floor, target)):
+            raise ArgumentError("stiction", f"stiction (breakaway torque) must be >= coulomb for every joint, got "
+                                            f"stiction {_short(stiction)} and coulomb {_short(floor.tolist())} N m")
     return batch
 
 
-def rig_run_arguments(rig, controller, setpoint, duration) -> None:
+def rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff=50.0) -> None:
     """run_on_rig(...)'s set-point (constant or one row per sample) and controller gains
     against the rig's batch, the controller's period against the board's, and the log's size."""
     from .rig import Rig
@@ -389,6 +430,7 @@ def rig_run_arguments(rig, controller, setpoint, duration) -> None:
                                           f"or your own), got {type(controller).__name__}")
     shape = tuple(rig.batch) + (2,)
     duration = positive_number(duration, "duration", "s", allow_zero=True)
+    positive_number(velocity_cutoff, "velocity_cutoff", "Hz")
     sp = real_array(setpoint, "setpoint", "joint set-point in rad", 2)
     if not (sp.shape == shape or sp.ndim < len(shape) + 1):
         agree((sp.shape[0],) + shape, f"a set-point series (n_samples + 1,) + {shape} of the rig's batch {rig.batch}",
@@ -408,20 +450,37 @@ def rig_run_arguments(rig, controller, setpoint, duration) -> None:
                    "shorten the run (duration), or split the batch into smaller rigs")
 
 
-def controller_arguments(what: str, robot=None, dt=None, **named) -> None:
+def controller_arguments(what: str, robot=None, dt=_MISSING, mode=_MISSING, **named) -> None:
     """A controller's constructor arguments: gains (``kp``, ``ki``, ``kd``) finite and >= 0
     with agreeing batch shapes; the period and drive constants positive and finite; a Robot."""
     if robot is not None:
         from .robot import Robot
         if not isinstance(robot, Robot):
             raise ArgumentError("robot", f"robot must be a fivebar Robot, got {type(robot).__name__}")
+    if mode is not _MISSING:
+        choice(mode, "mode", ("pd+g", "computed-torque"))
     gains = {k: v for k, v in named.items() if k in ("kp", "ki", "kd")}
     nonnegative_gains(what, **gains)
-    if dt is not None:
+    if dt is not _MISSING:
         positive_number(dt, "dt", "s")
     for name, unit in (("torque_to_voltage", "V per N m"), ("v_limit", "V"), ("gear_ratio", "joint turns per motor turn"),
                        ("derivative_cutoff", "Hz")):
         if named.get(name) is not None:
             positive_number(named[name], name, unit)
-    if named.get("rotor_inertia_reflected") is not None:
+    if "rotor_inertia_reflected" in named:
         nonnegative_gains("kg m^2, joint side", rotor_inertia_reflected=named["rotor_inertia_reflected"])
+
+
+def robot_arguments(backend, model, assembly, working_mode, singular_tol) -> None:
+    """Robot(...)'s options by name: the backend, the model variant's name, the modes (+1 or
+    -1) and singular_tol (see check_singular_tol)."""
+    choice(backend, "backend", ("auto", "c", "numpy"))
+    if not isinstance(model, str):
+        raise ArgumentError("model", f"model must be the name of a model variant ('physical', 'thesis'), got {_short(model)}")
+    if assembly is not None and (isinstance(assembly, (bool, np.bool_)) or assembly not in (1, -1)):
+        raise ArgumentError("assembly", f"assembly must be +1 or -1, got {_short(assembly)}")
+    if working_mode is not None:
+        if isinstance(working_mode, (str, bytes)) or not hasattr(working_mode, "__len__") or len(working_mode) != 2 \
+                or any(isinstance(w, (bool, np.bool_)) or w not in (1, -1) for w in working_mode):
+            raise ArgumentError("working_mode", f"working_mode must be a pair of signs (+1 or -1), got {_short(working_mode)}")
+    check_singular_tol(singular_tol)

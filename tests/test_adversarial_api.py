@@ -238,3 +238,92 @@ def test_a_run_is_refused_just_above_the_budget_and_accepted_just_below(monkeypa
                   "test: the log of this run needs 649 kB", "more than the 649 kB of memory available; do this",
                   "log_every >= 2 fits")
     assert err.needed == need and err.available == need - 1
+
+
+# --- a battery: every option of every entry point, given nonsense ------------------------------
+
+NONSENSE = [1j, "x", None, np.nan, np.inf, -1, True, [], object(), 2.5, 0, 1e300, -1e300]
+
+
+def _entry_points():
+    from fivebar.runtime.experiment import ideal_pid, run_on_rig
+    from fivebar.runtime.rig import Rig
+    from fivebar.runtime.simulate import rk4
+    from fivebar.runtime.tuning import TABLE13_GAINS as G
+    t10 = np.radians([133.4, 41.7])
+    return {
+        "Rig": (lambda r, **k: Rig(r, **k),
+                dict(batch=(), q0=t10, drive="thesis", viscous=None, coulomb=None, stiction=None, rotor_inertia=None,
+                     substeps=2, sample_rate=None, counts_per_rev=None, encoder_side="joint", stop_margin=0.05,
+                     engine="auto")),
+        "PID": (lambda r, **k: PID(**k),
+                dict(kp=G[0], ki=G[1], kd=G[2], dt=1e-3, torque_to_voltage=None, v_limit=None, derivative_cutoff=200.0)),
+        "ModelBased": (lambda r, **k: ModelBased(r, **k),
+                       dict(kp=1.0, kd=1.0, mode="pd+g", gear_ratio=None, torque_to_voltage=None, v_limit=None,
+                            rotor_inertia_reflected=0.0)),
+        "rk4": (lambda r, **k: rk4(r, **k), dict(q0=t10, qd0=[0, 0], dt=1e-4, steps=10, torque=None, log_every=1)),
+        "ideal_pid": (lambda r, **k: ideal_pid(r, **k),
+                      dict(q0=t10, setpoint=t10, gains=G, duration=0.01, dt=1e-4, method="rk4", log_every=10)),
+        "run_on_rig": (lambda r, **k: run_on_rig(Rig(r, q0=t10), **k),
+                       dict(controller=PID(*G, dt=1e-3), setpoint=t10, duration=0.01, velocity_cutoff=50.0)),
+        "Robot": (lambda r, **k: Robot.default(**k),
+                  dict(backend="c", model="physical", assembly=None, working_mode=None, singular_tol=1e-4)),
+    }
+
+
+# Values that are legitimate for an option (None for an optional one, 0 for a rate of zero, ...).
+ACCEPTED = {("Rig", "q0", None), ("Rig", "coulomb", 2.5), ("Rig", "coulomb", 1e300), ("Rig", "sample_rate", 2.5),
+            ("Rig", "sample_rate", 1e300), ("Rig", "viscous", None), ("Rig", "coulomb", None), ("Rig", "stiction", None),
+            ("Rig", "rotor_inertia", None), ("Rig", "sample_rate", None), ("Rig", "counts_per_rev", None),
+            ("Rig", "viscous", 0), ("Rig", "coulomb", 0), ("Rig", "rotor_inertia", 0), ("Rig", "viscous", 2.5),
+            ("Rig", "rotor_inertia", 2.5), ("Rig", "viscous", 1e300), ("Rig", "rotor_inertia", 1e300),
+            ("Rig", "stiction", 2.5), ("Rig", "stiction", 1e300), ("Rig", "coulomb", 2.5 * 0),
+            ("PID", "torque_to_voltage", None), ("PID", "v_limit", None), ("PID", "derivative_cutoff", None),
+            ("PID", "kp", 0), ("PID", "ki", 0), ("PID", "kd", 0), ("PID", "kp", 2.5), ("PID", "ki", 2.5),
+            ("PID", "kd", 2.5), ("PID", "kp", 1e300), ("PID", "ki", 1e300), ("PID", "kd", 1e300),
+            ("PID", "dt", 2.5), ("PID", "dt", 1e300), ("PID", "torque_to_voltage", 2.5), ("PID", "v_limit", 2.5),
+            ("PID", "torque_to_voltage", 1e300), ("PID", "v_limit", 1e300), ("PID", "derivative_cutoff", 2.5),
+            ("PID", "derivative_cutoff", 1e300),
+            ("ModelBased", "gear_ratio", None), ("ModelBased", "torque_to_voltage", None), ("ModelBased", "v_limit", None),
+            ("ModelBased", "kp", 0), ("ModelBased", "kd", 0), ("ModelBased", "kp", 2.5), ("ModelBased", "kd", 2.5),
+            ("ModelBased", "kp", 1e300), ("ModelBased", "kd", 1e300), ("ModelBased", "rotor_inertia_reflected", 0),
+            ("ModelBased", "rotor_inertia_reflected", 2.5), ("ModelBased", "rotor_inertia_reflected", 1e300),
+            ("ModelBased", "gear_ratio", 2.5), ("ModelBased", "gear_ratio", 1e300),
+            ("ModelBased", "torque_to_voltage", 2.5), ("ModelBased", "torque_to_voltage", 1e300),
+            ("ModelBased", "v_limit", 2.5), ("ModelBased", "v_limit", 1e300),
+            ("rk4", "torque", None), ("rk4", "torque", 0), ("rk4", "torque", 2.5), ("rk4", "torque", -1),
+            ("rk4", "torque", 1e300), ("rk4", "torque", -1e300), ("rk4", "steps", 0), ("rk4", "log_every", 1e300),
+            ("rk4", "dt", 2.5), ("rk4", "dt", 1e300), ("ideal_pid", "dt", 1e300), ("ideal_pid", "duration", 2.5),
+            ("run_on_rig", "duration", 2.5),
+            ("ideal_pid", "duration", 0), ("ideal_pid", "log_every", 1e300), ("ideal_pid", "dt", 2.5),
+            ("run_on_rig", "duration", 0), ("run_on_rig", "velocity_cutoff", 2.5),
+            ("run_on_rig", "velocity_cutoff", 1e300),
+            ("Robot", "assembly", None), ("Robot", "working_mode", None), ("Robot", "assembly", -1)}
+
+
+@pytest.mark.parametrize("entry", ["Rig", "PID", "ModelBased", "rk4", "ideal_pid", "run_on_rig", "Robot"])
+def test_every_option_given_nonsense_is_a_typed_error(robots, entry):
+    """Each option of each entry point, given each value of NONSENSE: accepted (a legitimate
+    value, listed) or a FivebarError -- never a TypeError, a raw ValueError or a NumPy message."""
+    r = robots["c"]
+    call, options = _entry_points()[entry]
+    raw = []
+    for name in options:
+        for bad in NONSENSE:
+            kwargs = dict(options, **{name: bad})
+            try:
+                call(r, **kwargs)
+            except FivebarError as exc:
+                assert name in str(exc) or name in getattr(exc, "argument", "") or entry in ("rk4", "ideal_pid"), \
+                    (entry, name, bad, str(exc))
+                continue
+            except Exception as exc:  # noqa: BLE001 - what the test is looking for
+                raw.append(f"{entry}({name}={bad!r}): {type(exc).__name__}: {exc}")
+                continue
+            try:
+                accepted = (entry, name, bad) in ACCEPTED
+            except TypeError:  # an unhashable value: only an empty list as a batch shape (= ()) is one
+                accepted = (entry, name, repr(bad)) == ("Rig", "batch", "[]")
+            if not accepted:
+                raw.append(f"{entry}({name}={bad!r}) was accepted")
+    assert not raw, "\n".join(raw)

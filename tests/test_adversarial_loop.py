@@ -158,7 +158,7 @@ def test_a_rig_run_whose_log_cannot_fit_is_refused_at_once(robots, no_work, back
     (lambda r, rig: ideal_pid(r, CAL, T10, G, 1.0, dt=1e-300), ("duration / dt = 1e+300 steps is beyond",)),
     (lambda r, rig: ideal_pid(r, CAL, T10, G, 1e300, dt=1e-4), ("steps is beyond what a run can take",)),
     (lambda r, rig: rk4(r, CAL, [0, 0], 1e-4, 10**13), ("rk4: the log of this run needs 720 TB", "log_every >= ")),
-    (lambda r, rig: rk4(r, CAL, [0, 0], 1e-4, 2**60, log_every=2**59), ("steps must be a whole number >= 0 and <= 9.007e+15",)),
+    (lambda r, rig: rk4(r, CAL, [0, 0], 1e-4, 2**60, log_every=2**50), ("steps must be a whole number >= 0 and <= 9.007e+15",)),
     (lambda r, rig: rk4(r, np.tile(CAL, (10**4, 1)), [0, 0], 1e-4, 10**5), ("needs 64 GB", "log_every >= 8")),
 ])
 def test_runs_that_cannot_fit_are_refused_before_they_start(robots, rigs, no_work, backend, call, fragments):
