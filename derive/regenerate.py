@@ -24,7 +24,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from fivebar.contract import DEFAULT_SINGULAR_TOL, PARAMETER_ORDER, RUN_STATUS
+from fivebar.contract import DEFAULT_SINGULAR_TOL, PARAMETER_ORDER, RUN_STATUS, SINGULAR_TOL_MIN
 from fivebar.description import default_description_path, load_description
 from fivebar.provenance import MANIFEST_NAME, input_files, inputs_hash
 
@@ -114,7 +114,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
                              default_source=f"robots/{default_description_path().name}")
         extension = _extension_function(variant)
         out.update(matlab_files(compiled + extension, variant, matlab_common, render, params,
-                                DEFAULT_SINGULAR_TOL))
+                                DEFAULT_SINGULAR_TOL, SINGULAR_TOL_MIN))
         _progress(quiet, start, f"the {variant} identification model ({variant}_regressor.*)")
         out.update(regressor_files(variant, common, params, DEFAULT_SINGULAR_TOL))
         # The full-coordinate constrained model (the crossing of the parallel singularity, issue 18).

@@ -7,7 +7,7 @@ generated files are hashed from (:mod:`fivebar.provenance`), so editing it marks
 """
 from __future__ import annotations
 
-__all__ = ["PARAMETER_ORDER", "STATUS", "MODEL_STATUS", "RUN_STATUS", "STATUS_TEXT", "DEFAULT_SINGULAR_TOL"]
+__all__ = ["PARAMETER_ORDER", "STATUS", "MODEL_STATUS", "RUN_STATUS", "STATUS_TEXT", "DEFAULT_SINGULAR_TOL", "SINGULAR_TOL_MIN"]
 
 #: Order of the physical parameter vector handed to the generated code (eq 5.31's links,
 #: chain 1 then chain 2, then the tool offset b, masses, centres of mass, inertias, gravity).
@@ -41,3 +41,6 @@ STATUS_TEXT = {
 #: |sin| of the angle between links 13 and 23 below which a configuration counts as
 #: singular (type II) by default (Robot's ``singular_tol``).
 DEFAULT_SINGULAR_TOL = 1e-4
+#: The smallest singular_tol accepted (every backend, MATLAB included): below it the model's
+#: rounding error near the singularity (growing as 1/sin^2) makes the C and NumPy engines disagree.
+SINGULAR_TOL_MIN = 1e-5
