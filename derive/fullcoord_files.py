@@ -10,7 +10,9 @@ from __future__ import annotations
 
 from .codegen import compile_module, extended_data, function_data
 from .fullcoord import extension_spec, fullcoord_extended_parameters, fullcoord_functions
-from .matlab import matlab_function_data
+from fivebar.contract import SINGULAR_TOL_MIN
+
+from .matlab import _num, matlab_function_data
 
 __all__ = ["fullcoord_files", "PREFIX"]
 
@@ -41,13 +43,13 @@ def fullcoord_files(variant: str, common: dict, render, n_params: int, singular_
                                  **dict(data, title=f"fivebar {variant} full-coordinate simulation loop")),
     }
     ext = compile_module([extension_spec(variant)])[0]
-    mdata = dict(common, variant=variant, lead="%", status_codes=common["status_codes"])
+    mdata = dict(common, variant=variant, lead="%", status_codes=common["status_codes"], singular_tol_min=_num(SINGULAR_TOL_MIN))
     defaults = {"singular_tol": repr(float(singular_tol)), "assembly": repr(int(assembly)),
                 "alpha": "0", "beta": "0"}
     # MATLAB names: <variant>_fullcoord_<function>.
     ext_name = f"{base}_{ext.spec.name}"
     for cf in [*compiled, ext]:
-        f = matlab_function_data(cf, base, defaults, n_params, None if cf is ext else ext_name)
+        f = matlab_function_data(cf, base, defaults, n_params, None if cf is ext else ext_name, SINGULAR_TOL_MIN)
         out[f"matlab/{f['m_name']}.m"] = render("matlab_function.m.j2", f=f,
                                                 **dict(mdata, title=f"{f['m_name']}: {f['summary']}"))
     rows = [{"variant": f"{variant} (full coordinates)", "name": f["name"], "before": f["ops_before"],

@@ -24,6 +24,7 @@ from .functions import P, FunctionSpec
 from .matlab import _num, matlab_function_data
 from .regressor import _MEANING, base_parameters, regressor_functions, standard_parameters
 from .symbols import PARAMETERS
+from fivebar.contract import SINGULAR_TOL_MIN
 
 __all__ = ["regressor_files"]
 
@@ -76,9 +77,9 @@ def regressor_files(variant: str, common: dict, params, singular_tol: float) -> 
     }
     defaults = {"assembly": _num(params.assembly), "singular_tol": _num(singular_tol)}
     extension = f"{variant}_regressor_extended_parameters"
-    mdata = dict(common, variant=variant, lead="%", nonfinite=common["nonfinite"])
+    mdata = dict(common, variant=variant, lead="%", nonfinite=common["nonfinite"], singular_tol_min=_num(SINGULAR_TOL_MIN))
     for cf in compiled + [_extension(variant, constants)]:
         own = cf.spec.name == "regressor_extended_parameters"
-        f = matlab_function_data(cf, variant, defaults, n_params, None if own else extension)
+        f = matlab_function_data(cf, variant, defaults, n_params, None if own else extension, SINGULAR_TOL_MIN)
         out[f"matlab/{f['m_name']}.m"] = render("matlab_function.m.j2", f=f, **dict(mdata, title=f"{f['m_name']}: {f['summary']}"))
     return out
