@@ -58,11 +58,13 @@ class Task:
     """A reader or writer task of one board (the handle the task functions take)."""
 
     __slots__ = ("board", "writer", "size", "chans", "width", "running", "deleted", "clock", "period", "t0",
-                 "k", "total", "accepted", "buffer", "mode", "overflows", "overflowed", "__weakref__")
+                 "k", "total", "accepted", "buffer", "mode", "overflows", "overflowed", "encoders_only", "__weakref__")
 
     def __init__(self, board, writer, size, chans):
         self.board, self.writer, self.size, self.chans = board, writer, size, chans
         self.width = tuple(len(c) for c in chans)  # (analog, encoder|pwm, digital, other)
+        # a reader of encoders alone: their number (the lean one-sample read), else 0
+        self.encoders_only = self.width[1] if not writer and not (self.width[0] or self.width[2] or self.width[3]) else 0
         self.running = False
         self.deleted = False
         self.clock = None

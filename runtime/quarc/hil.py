@@ -256,13 +256,11 @@ def _floats(buf, n):
 def _one_encoder_sample(task, buffer):
     """One sample of a running lockstep encoder reader into ``buffer``; None: the general path decides."""
     board = task.board
-    if (task.deleted or not task.running or task.overflowed or task.writer or not board.open
+    width = task.encoders_only
+    if (not width or task.deleted or not task.running or task.overflowed or not board.open
             or board.plant.pending or not board.lockstep_now()):
         return None
-    width = task.width[1]
     t = type(buffer)
-    if not width or task.width[0] or task.width[2] or task.width[3]:
-        return None
     if t is np.ndarray:
         if (buffer.dtype.char not in _INT4 or buffer.dtype.itemsize != 4 or not buffer.flags.c_contiguous
                 or not buffer.flags.writeable or buffer.ndim != 1 or buffer.shape[0] < width):
@@ -280,12 +278,9 @@ def _one_encoder_sample(task, buffer):
         if not buf:
             return None
     counts = buf.popleft()[1]
-    if t is np.ndarray:
-        buffer[:width] = counts if buffer.dtype.kind == "i" else [v & 0xFFFF_FFFF for v in counts]
-    else:
-        unsigned = buffer.typecode in "IL"
-        for i, v in enumerate(counts):
-            buffer[i] = v & 0xFFFF_FFFF if unsigned else v
+    unsigned = buffer.dtype.kind == "u" if t is np.ndarray else buffer.typecode in "IL"
+    for i, v in enumerate(counts):
+        buffer[i] = v & 0xFFFF_FFFF if unsigned else v
     return 1
 
 
