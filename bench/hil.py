@@ -42,6 +42,8 @@ def measure(seconds: float = 60.0, calls: int = 2000) -> dict:
     for state in ("rest", "stop"):
         _say(f"1 kHz reader for {seconds:g} s, {state}")
         rec["pacing"][state] = timing.pacing(seconds, timing.STATES[state])
+    _say("a client paced by time.sleep at 500 Hz")
+    rec["sleep_paced"] = timing.sleep_paced(min(seconds, 10.0), 500.0)
     _say("-111: readers and writers that keep up and that do not")
     rec["overflows"] = {"reader_keeps_up": timing.overflows(10.0),
                         "reader_stalls": timing.overflows(5.0, stall=0.3, every=1000),

@@ -14,6 +14,8 @@ Measured here, never in the unit tests (issue 8's targets in brackets):
   ``operations`` (after CSE, from generated/opcount.md) [<= 200], ``regenerate`` [<= 5 s],
   ``tuning_time`` (Ziegler-Nichols on both joints and the ITAE fine tuning of the demo)
   [<= 5 s], ``ideal_rk4_stability_limit``, ``drawing`` (20 s of robot time) [<= 10 s];
+- ``hil_timing``: the emulated HIL board's clock (bench/hil.py): call latency [p99 <= 0.2 ms],
+  a 1 kHz reader over 60 s at rest and at a stop [1.00x], -111 counts, lockstep [>= 50x];
 - ``pydy_peer``: the same five-bar in PyDy (bench/pydy_peer.py; pip install pydy cython),
   its accelerations checked to agree before timing, side by side as ratios.
 
@@ -250,6 +252,14 @@ def drawing():
     """`fivebar draw` of ~20 s of robot time (bench/drawing.py)."""
     from drawing import bench_drawing
     return bench_drawing()
+
+
+@benchmark
+def hil_timing():
+    """The emulated HIL board's clock (bench/hil.py): latency, 60 s pacing, -111 counts, lockstep."""
+    import hil
+    rec = hil.measure()
+    return {**rec, "ok": all(rec["ok"].values())}
 
 
 @benchmark

@@ -21,18 +21,19 @@ CH = np.array([0, 1], dtype=np.uint32)
 def test_a_read_after_a_long_sleep_answers_at_once_with_the_robot_as_it_is_now():
     with card(timing="realtime") as c:
         c.write_analog(CH, 2, np.array([2.0, 2.0]))
-        t0, p0 = time.monotonic(), c.plant.t
         time.sleep(0.5)
         buf = np.zeros(2, np.int32)
         t = time.perf_counter()
         c.read_encoder(CH, 2, buf)
         took = time.perf_counter() - t
-        elapsed = time.monotonic() - t0
+        now = c._board.wall_plant_time()  # plant time the wall clock gives for this moment
         # the plant clock integrated the 0.5 s meanwhile: the read integrates a sample or two,
-        # not 500 (which took 130-660 ms before)
+        # not 500 (which took 130-660 ms before) ...
         assert took < 0.02
-        assert elapsed - 0.005 <= c.plant.t - p0 <= elapsed + 0.002
-        assert buf.tolist() != [0, 0]
+        # ... and reads the robot as it is now (within a rig sample; a few ms more if this
+        # process is held up between the read and the look at the clock)
+        assert now - 0.005 <= c.plant.t <= now
+        assert now >= 0.5 and buf.tolist() != [0, 0]
 
 
 def test_the_plant_moves_and_the_watchdog_expires_without_any_call():
@@ -51,6 +52,14 @@ def test_a_1khz_reader_holds_real_time_at_a_stop():
     assert r["samples"] == 3000 and r["overflow_errors"] == 0
     assert r["stop_events"] > 0  # it was held at the stop most of the run
     assert 0.97 <= r["real_time_factor"] <= 1.005
+
+
+def test_a_sleep_paced_client_keeps_its_rate_and_reads_the_robot_as_it_is():
+    r = timing.sleep_paced(1.5, 500.0)
+    assert r["reached_hz"] >= 450  # was 180-250 Hz when each call integrated the backlog itself
+    assert r["state_age_median_ms"] < 1.0  # the state read is less than one rig sample old
+    assert r["state_age_max_ms"] < 20.0  # (a process held up between the read and the look may see more)
+    assert not r["watchdog_expired"]
 
 
 def test_a_reader_overflows_only_when_the_client_falls_behind():

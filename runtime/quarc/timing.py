@@ -16,7 +16,7 @@ import numpy as np
 
 from . import HIL, Clock, HILError, PlantStopWarning, configure
 
-__all__ = ["latency", "pacing", "overflows", "writer_underflows", "lockstep", "load"]
+__all__ = ["latency", "pacing", "sleep_paced", "overflows", "writer_underflows", "lockstep", "load"]
 
 CH = np.array([0, 1], dtype=np.uint32)
 #: Open-loop voltages of the three states the latencies are measured in.
@@ -117,24 +117,58 @@ def pacing(seconds: float, volts=(0.0, 0.0), frequency: float = 1000.0, buffer: 
         card.task_start(task, Clock.HARDWARE_CLOCK_0, frequency, n)
         board = card._board
         t0_wall = time.monotonic() - (board.wall_plant_time() - task.t0)  # wall time of the task's origin
-        got = 0
+        got, gap, last = 0, 0.0, time.monotonic()
         while True:
             try:
                 r = card.task_read_encoder(task, 1, counts)
             except HILError:
                 errors += 1
                 break
+            now = time.monotonic()
+            gap, last = max(gap, now - last), now
             if r == 0:
                 break
             got += 1
-            late.append(time.monotonic() - (t0_wall + got / frequency))
+            late.append(now - (t0_wall + got / frequency))
         wall = time.monotonic() - t0_wall
         stops = card.plant.stops
     late_ms = np.asarray(late) * 1e3
     return {"seconds": seconds, "samples": got, "real_time_factor": round(got / frequency / wall, 4),
             "late_median_ms": round(float(np.median(late_ms)), 3) if got else None,
             "late_p99_ms": round(float(np.percentile(late_ms, 99)), 3) if got else None,
-            "overflow_errors": errors, "stop_events": stops, "volts": list(volts)}
+            "overflow_errors": errors, "longest_gap_between_reads_ms": round(gap * 1e3, 1),
+            "buffer_ms": round(buffer / frequency * 1e3, 1), "stop_events": stops, "volts": list(volts)}
+
+
+def sleep_paced(seconds: float = 2.0, rate: float = 500.0) -> dict:
+    """A client paced by ``time.sleep`` at ``rate`` Hz (read the encoders, write two outputs,
+    reload the watchdog, sleep until the next period): the rate it reaches and how old the
+    robot's state is when it reads (wall clock minus plant time at the read, median and max, ms)."""
+    counts = np.zeros(2, np.int32)
+    volts = np.zeros(2)
+    age = []
+    with warnings.catch_warnings(), _Card(timing="realtime") as card:
+        warnings.simplefilter("ignore", PlantStopWarning)
+        board = card._board
+        card.watchdog_start(0.1)
+        t0 = time.monotonic()
+        n = 0
+        while time.monotonic() - t0 < seconds:
+            card.read_encoder(CH, 2, counts)
+            age.append(board.wall_plant_time() - board.plant.t)
+            volts[0] = volts[1] = 1e-3 * (200 - counts[0])
+            card.write_analog(CH, 2, volts)
+            card.watchdog_reload()
+            n += 1
+            pause = t0 + n / rate - time.monotonic()
+            if pause > 0:
+                time.sleep(pause)
+        wall = time.monotonic() - t0
+        expired = card.watchdog_is_expired()
+    age_ms = np.asarray(age) * 1e3
+    return {"seconds": seconds, "rate_hz": rate, "loops": n, "reached_hz": round(n / wall, 1),
+            "state_age_median_ms": round(float(np.median(age_ms)), 3), "state_age_max_ms": round(float(age_ms.max()), 3),
+            "watchdog_expired": bool(expired)}
 
 
 def overflows(seconds: float = 2.0, stall: float = 0.0, every: int = 500, buffer: int = 100) -> dict:
@@ -142,11 +176,16 @@ def overflows(seconds: float = 2.0, stall: float = 0.0, every: int = 500, buffer
     reading for ``stall`` s every ``every`` samples (longer than its buffer of ``buffer`` samples)."""
     n = int(seconds * 1000)
     counts = np.zeros(2, np.int32)
-    errors, got = 0, 0
+    errors, got, gap = 0, 0, 0.0
     with _Card(timing="realtime") as card:
         task = card.task_create_encoder_reader(buffer, CH, 2)
         card.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, n)
+        last = time.monotonic()
         while True:
+            now = time.monotonic()
+            if not (stall and got % every == 0):  # the client's own stalls are not counted
+                gap = max(gap, now - last)
+            last = now
             try:
                 r = card.task_read_encoder(task, 1, counts)
             except HILError as e:
@@ -161,7 +200,8 @@ def overflows(seconds: float = 2.0, stall: float = 0.0, every: int = 500, buffer
             got += 1
             if stall and got % every == 0:
                 time.sleep(stall)
-    return {"seconds": seconds, "stall_s": stall, "buffer_samples": buffer, "samples": got, "overflow_errors": errors}
+    return {"seconds": seconds, "stall_s": stall, "buffer_samples": buffer, "samples": got, "overflow_errors": errors,
+            "longest_other_gap_ms": round(gap * 1e3, 1)}
 
 
 def writer_underflows(samples: int = 1000, stall: float = 0.0, buffer: int = 100) -> dict:
