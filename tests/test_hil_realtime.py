@@ -169,3 +169,22 @@ def test_an_uncaught_invalid_channel_error_names_the_channel():
                         np.zeros(1, np.int32))
         assert str(e) == "-124"  # as Quanser's
         assert any("encoder channel 9" in n and "0-7" in n for n in e.__notes__)  # shown under the traceback
+
+
+def test_the_lean_per_sample_path_refuses_what_the_general_one_refuses():
+    with card(timing="lockstep") as c:
+        task = c.task_create_encoder_reader(10, CH, 2)
+        c.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, 20)
+        raises_code(E.INVALID_BUFFER_SIZE, c.task_read_encoder, task, 1, np.zeros(2, ">i4"))  # foreign byte order
+        raises_code(E.INVALID_BUFFER_SIZE, c.task_read_encoder, task, 1, np.zeros(1, np.int32))  # too short
+        raises_code(E.INVALID_BUFFER_SIZE, c.write_analog, CH, 2, np.zeros(2, ">f8"))
+        raises_code(E.INVALID_ARGUMENT, c.write_analog, CH, 2, np.array([np.nan, 0.0]))
+        raises_code(E.INVALID_ANALOG_OUTPUT_CHANNEL, c.write_analog, np.array([0, 9], np.uint32), 2, np.zeros(2))
+        ch = np.array([0, 1], np.uint32)
+        c.write_analog(ch, 2, np.array([1.0, 2.0]))  # validated once, remembered by content ...
+        ch[1] = 9
+        raises_code(E.INVALID_ANALOG_OUTPUT_CHANNEL, c.write_analog, ch, 2, np.zeros(2))  # ... so a change is seen
+        unsigned = np.zeros(2, np.uint32)
+        c.set_encoder_counts(CH, 2, np.array([-5, 5], np.int32))
+        assert c.task_read_encoder(task, 1, unsigned) == 1
+        assert unsigned.view(np.int32).tolist() == [-5, 5]  # the same 32 bits, as the card writes them

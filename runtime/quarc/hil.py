@@ -238,7 +238,8 @@ def _floats(buf, n):
     """``n`` finite float64 values of a contiguous float64 buffer, else None."""
     t = type(buf)
     if t is np.ndarray:
-        if buf.dtype.char != "d" or not buf.flags.c_contiguous or buf.ndim != 1 or buf.shape[0] < n:
+        if (buf.dtype.char != "d" or not buf.dtype.isnative or not buf.flags.c_contiguous or buf.ndim != 1
+                or buf.shape[0] < n):
             return None
         values = buf[:n].tolist()
     elif t is array.array:
@@ -262,7 +263,8 @@ def _one_encoder_sample(task, buffer):
         return None
     t = type(buffer)
     if t is np.ndarray:
-        if (buffer.dtype.char not in _INT4 or buffer.dtype.itemsize != 4 or not buffer.flags.c_contiguous
+        if (buffer.dtype.char not in _INT4 or buffer.dtype.itemsize != 4 or not buffer.dtype.isnative
+                or not buffer.flags.c_contiguous
                 or not buffer.flags.writeable or buffer.ndim != 1 or buffer.shape[0] < width):
             return None
     elif t is array.array:
