@@ -70,9 +70,10 @@ def test_a_reader_overflows_only_when_the_client_falls_behind():
 
 def test_a_writer_underflows_only_when_it_is_not_refilled_in_time():
     for _ in range(3):  # started empty, as Quanser's example does (which buffers 1 s)
-        assert timing.writer_underflows(400, buffer=1000)["underflow_errors"] == 0
+        r = timing.writer_underflows(400, buffer=1000)
+        assert r["underflow_errors"] == 0, r
     late = timing.writer_underflows(600, stall=0.4, buffer=200)
-    assert late["underflow_errors"] == 1 and late["written"] == 300
+    assert late["underflow_errors"] == 1 and late["written"] == 300, late
 
 
 def test_lockstep_and_auto_runs_are_identical_run_to_run():

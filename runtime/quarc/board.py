@@ -297,8 +297,11 @@ class BoardState:
 
     def _latch(self, task: Task) -> None:
         ai, enc, di, oi = task.chans
-        sample = ([0.0] * len(ai), self.read_encoders(enc) if enc else (), self.read_digital(di) if di else (),
-                  self.read_other(oi) if oi else ())
+        if task.encoders_only:
+            sample = ((), self.read_encoders(enc), (), ())
+        else:
+            sample = ([0.0] * len(ai), self.read_encoders(enc) if enc else (), self.read_digital(di) if di else (),
+                      self.read_other(oi) if oi else ())
         task.k += 1
         buf = task.buffer
         if len(buf) >= task.size:

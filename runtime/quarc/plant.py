@@ -71,6 +71,10 @@ class Plant:
             return
         self.t += dt
         n = dt * self.fs
+        if -1e-9 < n - 1.0 < 1e-9:  # one rig sample (a 1 kHz task on the 1 kHz rig): the common case
+            self._step(1)
+            self._count()
+            return
         whole = int(n + 1e-6)
         if whole:
             self._step(whole)
@@ -102,7 +106,8 @@ class Plant:
             rig.sample_rate = saved
 
     def _count(self) -> None:
-        hits = _hits(self.rig)
+        h = self.rig.stop_hits
+        hits = int(h) if h.ndim == 0 else int(h.sum())
         if hits == self._seen:
             self.held = False
             return
@@ -135,8 +140,8 @@ class Plant:
 
     def counts(self) -> tuple:
         """Encoder counts of joints 11 and 21 since the start pose (X4, the rig's counts)."""
-        c = self.rig.encoder_counts()
-        return int(c[0]), int(c[1])
+        c0, c1 = self.rig.encoder_counts().tolist()
+        return c0, c1
 
     def rates(self) -> tuple:
         """Joint rates in X4 counts per second (what a card's velocity channels report)."""

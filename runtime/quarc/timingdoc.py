@@ -59,7 +59,8 @@ def render(rec: dict) -> str:
     lines += ["", "-111 counts:", "",
               "| client | errors |", "| --- | --- |",
               f"| reader that keeps up, {o['reader_keeps_up']['seconds']:g} s, buffer "
-              f"{o['reader_keeps_up']['buffer_samples']} | {o['reader_keeps_up']['overflow_errors']} |",
+              f"{o['reader_keeps_up']['buffer_samples']} (longest gap between its reads "
+              f"{o['reader_keeps_up'].get('longest_other_gap_ms', float('nan')):g} ms) | {o['reader_keeps_up']['overflow_errors']} |",
               f"| reader that stops reading {o['reader_stalls']['stall_s']:g} s every second, buffer "
               f"{o['reader_stalls']['buffer_samples']} (restarts the task after each error) | "
               f"{o['reader_stalls']['overflow_errors']} |",
