@@ -40,8 +40,9 @@ def test_position_control_runs_away_into_the_stops_and_finishes(monkeypatch, cap
     assert any(issubclass(w.category, quarc.PlantStopWarning) for w in seen)
 
 
-@pytest.mark.xfail(strict=True, reason="the rig's stop before the singularity can hold the robot in a two-sample "
-                   "cycle it cannot be driven out of (same in NumPy and C); reported with issue #17")
+@pytest.mark.xfail(strict=True, reason="the rig's stop before the singularity puts both joints at rest whenever the "
+                   "drive pushes into it at all (no sliding along the stop): here joint 11's P control cannot pull "
+                   "the robot off it (same in NumPy and C); reported with issue #17")
 def test_position_control_with_the_five_bar_sign_stays_near_the_command(monkeypatch, capsys):
     assert run_client("position_control.py", "q4", 3000, 1, options=("--timing", "lockstep"),
                       monkeypatch=monkeypatch) == 0
