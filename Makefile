@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 INSTALL_MINUTES := 1-3
 
-.PHONY: bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench bench-check docs check-docs first-run demo clean
+.PHONY: bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc test wheel-check bench bench-check docs check-docs first-run demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig and a drawing (writes $(OUT))"
@@ -20,6 +20,7 @@ help:
 	@echo "make rig-doc          rewrite docs/rig.md (and its record docs/rig_summary.json) from $(OUT)/summary.json"
 	@echo "make check-rig-doc    fail when docs/rig.md is not what its committed record renders"
 	@echo "make wheel-check      build the wheel, install it (not editable) in a fresh venv, run the CLI and README from it"
+	@echo "make hil-doc          measure the emulated HIL board's clock (bench/hil.py, ~3 min) into docs/hil_timing.json and docs/hil.md"
 	@echo "make docs             re-render the measured numbers of docs/ and README from their records (after make demo: the house too)"
 	@echo "make check-docs       fail when docs/rig.md, docs/python-control.md or README's measured numbers differ from their records"
 	@echo "make first-run        time a fresh clone's make demo (twice) and make test into bench/first_run.json (tens of minutes)"
@@ -58,6 +59,10 @@ rig-doc: $(STAMP)
 
 check-rig-doc: $(STAMP)
 	$(VPY) -m fivebar.runtime.rigdoc --check
+
+hil-doc: $(STAMP)
+	$(VPY) bench/hil.py --out docs/hil_timing.json
+	$(VPY) -m fivebar.runtime.quarc.timingdoc --record docs/hil_timing.json
 
 test: $(STAMP)
 	$(VPY) -m pytest -q

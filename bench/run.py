@@ -15,6 +15,8 @@ Measured here, never in the unit tests (issue 8's targets in brackets):
   ``tuning_time`` (Ziegler-Nichols on both joints and the ITAE fine tuning of the demo)
   [<= 5 s], ``ideal_rk4_stability_limit``, ``drawing`` (20 s of robot time) [<= 10 s],
   ``viewer_frames`` (the viewer page in headless Chromium) [interaction frames <= 16 ms];
+- ``hil_timing``: the emulated HIL board's clock (bench/hil.py): call latency [p99 <= 0.2 ms],
+  a 1 kHz reader over 60 s at rest and at a stop [1.00x], -111 counts, lockstep [>= 50x];
 - ``pydy_peer``: the same five-bar in PyDy (bench/pydy_peer.py; pip install pydy cython),
   its accelerations checked to agree before timing, side by side as ratios.
 
@@ -273,6 +275,14 @@ def viewer_frames():
     """The viewer page in headless Chromium: interaction frames <= 16 ms (bench/viewer.py)."""
     from viewer import bench_viewer
     return bench_viewer()
+
+
+@benchmark
+def hil_timing():
+    """The emulated HIL board's clock (bench/hil.py): latency, 60 s pacing, -111 counts, lockstep."""
+    import hil
+    rec = hil.measure()
+    return {**rec, "ok": all(rec["ok"].values())}
 
 
 @benchmark

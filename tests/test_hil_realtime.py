@@ -21,18 +21,19 @@ CH = np.array([0, 1], dtype=np.uint32)
 def test_a_read_after_a_long_sleep_answers_at_once_with_the_robot_as_it_is_now():
     with card(timing="realtime") as c:
         c.write_analog(CH, 2, np.array([2.0, 2.0]))
-        t0, p0 = time.monotonic(), c.plant.t
         time.sleep(0.5)
         buf = np.zeros(2, np.int32)
         t = time.perf_counter()
         c.read_encoder(CH, 2, buf)
         took = time.perf_counter() - t
-        elapsed = time.monotonic() - t0
+        now = c._board.wall_plant_time()  # plant time the wall clock gives for this moment
         # the plant clock integrated the 0.5 s meanwhile: the read integrates a sample or two,
-        # not 500 (which took 130-660 ms before)
+        # not 500 (which took 130-660 ms before) ...
         assert took < 0.02
-        assert elapsed - 0.005 <= c.plant.t - p0 <= elapsed + 0.002
-        assert buf.tolist() != [0, 0]
+        # ... and reads the robot as it is now (within a rig sample; a few ms more if this
+        # process is held up between the read and the look at the clock)
+        assert now - 0.005 <= c.plant.t <= now
+        assert now >= 0.5 and buf.tolist() != [0, 0]
 
 
 def test_the_plant_moves_and_the_watchdog_expires_without_any_call():
@@ -53,6 +54,14 @@ def test_a_1khz_reader_holds_real_time_at_a_stop():
     assert 0.97 <= r["real_time_factor"] <= 1.005
 
 
+def test_a_sleep_paced_client_keeps_its_rate_and_reads_the_robot_as_it_is():
+    r = timing.sleep_paced(1.5, 500.0)
+    assert r["reached_hz"] >= 450  # was 180-250 Hz when each call integrated the backlog itself
+    assert r["state_age_median_ms"] < 1.0  # the state read is less than one rig sample old
+    assert r["state_age_max_ms"] < 20.0  # (a process held up between the read and the look may see more)
+    assert not r["watchdog_expired"]
+
+
 def test_a_reader_overflows_only_when_the_client_falls_behind():
     assert timing.overflows(1.5, buffer=500)["overflow_errors"] == 0
     behind = timing.overflows(1.5, stall=0.3, every=500, buffer=100)  # 300 ms away from a 100 ms buffer
@@ -61,9 +70,10 @@ def test_a_reader_overflows_only_when_the_client_falls_behind():
 
 def test_a_writer_underflows_only_when_it_is_not_refilled_in_time():
     for _ in range(3):  # started empty, as Quanser's example does (which buffers 1 s)
-        assert timing.writer_underflows(400, buffer=1000)["underflow_errors"] == 0
+        r = timing.writer_underflows(400, buffer=1000)
+        assert r["underflow_errors"] == 0, r
     late = timing.writer_underflows(600, stall=0.4, buffer=200)
-    assert late["underflow_errors"] == 1 and late["written"] == 300
+    assert late["underflow_errors"] == 1 and late["written"] == 300, late
 
 
 def test_lockstep_and_auto_runs_are_identical_run_to_run():
@@ -160,3 +170,22 @@ def test_an_uncaught_invalid_channel_error_names_the_channel():
                         np.zeros(1, np.int32))
         assert str(e) == "-124"  # as Quanser's
         assert any("encoder channel 9" in n and "0-7" in n for n in e.__notes__)  # shown under the traceback
+
+
+def test_the_lean_per_sample_path_refuses_what_the_general_one_refuses():
+    with card(timing="lockstep") as c:
+        task = c.task_create_encoder_reader(10, CH, 2)
+        c.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, 20)
+        raises_code(E.INVALID_BUFFER_SIZE, c.task_read_encoder, task, 1, np.zeros(2, ">i4"))  # foreign byte order
+        raises_code(E.INVALID_BUFFER_SIZE, c.task_read_encoder, task, 1, np.zeros(1, np.int32))  # too short
+        raises_code(E.INVALID_BUFFER_SIZE, c.write_analog, CH, 2, np.zeros(2, ">f8"))
+        raises_code(E.INVALID_ARGUMENT, c.write_analog, CH, 2, np.array([np.nan, 0.0]))
+        raises_code(E.INVALID_ANALOG_OUTPUT_CHANNEL, c.write_analog, np.array([0, 9], np.uint32), 2, np.zeros(2))
+        ch = np.array([0, 1], np.uint32)
+        c.write_analog(ch, 2, np.array([1.0, 2.0]))  # validated once, remembered by content ...
+        ch[1] = 9
+        raises_code(E.INVALID_ANALOG_OUTPUT_CHANNEL, c.write_analog, ch, 2, np.zeros(2))  # ... so a change is seen
+        unsigned = np.zeros(2, np.uint32)
+        c.set_encoder_counts(CH, 2, np.array([-5, 5], np.int32))
+        assert c.task_read_encoder(task, 1, unsigned) == 1
+        assert unsigned.view(np.int32).tolist() == [-5, 5]  # the same 32 bits, as the card writes them
