@@ -60,5 +60,8 @@ def cmd_identify(args) -> int:
           f"{', '.join(f'{v:.3g}' for v in data['holdout_rms_nm'])} N m")
     for name, q in data["quantities"].items():
         print(f"  {name:14s} {q['value']: .6g} +- {q['std']:.2g} {q['unit']}")
-    print(f"wrote {out / 'identified.json'}, {out / 'identified.toml'}, {out / 'report.md'}")
+    if "description_failure" in data:
+        print(f"no identified.toml: {data['description_failure']}")
+    print(f"wrote {out / 'identified.json'}" + (f", {out / 'identified.toml'}" if "description_failure" not in data else "")
+          + f", {out / 'report.md'}")
     return 0

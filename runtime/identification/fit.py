@@ -120,7 +120,7 @@ def _effective_fraction(r: np.ndarray) -> float:
 
 
 def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 0.05, holdout: float = 0.2,
-             decimate: int | None = None, bounded: bool = True) -> Identified:
+             decimate: int | None = None, bounded: bool = True, reach_periods: float = 1.0) -> Identified:
     """Identify the base parameters, the grouped rotor inertias and the friction from ``log``.
 
     ``robot``: the description of the robot the log comes from (geometry, drive, encoder
@@ -137,15 +137,21 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
         raise ValueError(f"holdout must be in [0, 0.9), got {holdout!r}")
     P = robot.parameters
     fs = float(log.meta["sample_rate_hz"])
-    if not (0 < cutoff < fs / 4):
-        raise ValueError(f"cutoff must be in (0, {fs / 4:g}) Hz (a quarter of the sample rate), got {cutoff!r}")
+    if cutoff is not None and not (0 < cutoff < fs / 4):
+        raise ValueError(f"cutoff must be in (0, {fs / 4:g}) Hz (a quarter of the sample rate) or None (no "
+                         f"filtering: ideal sensors), got {cutoff!r}")
     cpr = int(log.meta["counts_per_rev"])
     q_cal = np.asarray(log.meta["calibration_pose_rad"], float)
     q_raw = q_cal + log.counts * (2 * np.pi / cpr)
     u = P.gear_ratio * log.volts / P.torque_to_voltage  # joint-side drive torque over [t_k, t_k+1)
     tau = u.copy()
     tau[1:] = 0.5 * (u[1:] + u[:-1])
-    sos = butter(4, cutoff, fs=fs, output="sos")
+    if cutoff is None:  # ideal sensors: no filter at all
+        def sosfiltfilt(sos, x, axis=0):
+            return x
+        sos = None
+    else:
+        sos = butter(4, cutoff, fs=fs, output="sos")
     q = sosfiltfilt(sos, q_raw, axis=0)
     h = 1.0 / fs
     qd = np.gradient(q, h, axis=0)
@@ -158,14 +164,15 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
     Wf = sosfiltfilt(sos, W, axis=0)
     tf = sosfiltfilt(sos, tau, axis=0)
     # Rows: both joints moving over the filter's reach, clear of the ends.
-    reach = int(math.ceil(fs / cutoff))
+    reach = int(math.ceil(reach_periods * fs / cutoff)) if cutoff is not None else 3
     moving = np.all(np.abs(qd) > min_rate, axis=1)
     moving = minimum_filter1d(moving.astype(np.uint8), size=2 * reach + 1).astype(bool)
     moving[:reach] = moving[-reach:] = False
-    D = decimate or max(1, int(fs / (4 * cutoff)))
+    D = decimate or (max(1, int(fs / (4 * cutoff))) if cutoff is not None else 1)
     idx = np.arange(0, len(q), D)
     n_fit_end = int(round(len(q) * (1 - holdout)))
     fit_rows = idx[(idx < n_fit_end - reach) & moving[idx]]
+    pred_rows = moving
     hold_rows = idx[(idx >= n_fit_end) & moving[idx]]
     names = parameter_names(robot)
     npar = len(names)
@@ -212,7 +219,8 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
                 "decimation": D, "min_rate_rad_s": min_rate, "holdout_fraction": holdout,
                 "weights_per_joint_nm": sig.tolist(), "bounded": bounded,
                 "effective_sample_fraction": frac, "drive": "tau = gear_ratio * volts / torque_to_voltage"}
-    series = {"t": log.t, "measured": tf, "predicted": pred, "fit_rows": fit_rows, "holdout_rows": hold_rows}
+    series = {"t": log.t, "measured": np.where(pred_rows[:, None], tf, np.nan),
+              "predicted": np.where(pred_rows[:, None], pred, np.nan), "fit_rows": fit_rows, "holdout_rows": hold_rows}
     return Identified(names, x, std, _units(robot), cond, np.sqrt(np.mean(rfit**2, axis=0)),
                       np.sqrt(np.mean(rhold**2, axis=0)), np.sqrt(np.mean(tf[fit_rows]**2, axis=0)),
                       len(fit_rows), len(hold_rows), settings, series)

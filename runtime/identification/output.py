@@ -65,15 +65,20 @@ def to_description(result: Identified, robot) -> tuple[Parameters, dict]:
             out.append((v - target[k]))
         return np.array(out) / scale
 
-    bounds = [(1e-6, None)] * 4 + [(0.0, a) for a in lengths] + [(1e-18, None)] * 4 + [(0.0, None)]
     xs = np.abs(x0)
+    bounds = [(1e-6 / xs[j], None) for j in range(4)] + [(0.0, a / xs[4 + j]) for j, a in enumerate(lengths)] \
+        + [(1e-18 / xs[8 + j], None) for j in range(4)] + [(0.0, None)]
 
-    def objective(x):
-        return float(np.sum(((x - x0) / xs) ** 2))
+    def objective(y):
+        return float(np.sum((y - 1.0) ** 2))
 
-    res = minimize(objective, x0, method="SLSQP", bounds=bounds,
-                   constraints=[{"type": "eq", "fun": residual}], options={"maxiter": 500, "ftol": 1e-14})
-    if not res.success or np.max(np.abs(residual(res.x))) > 1e-6:
+    def constraint(y):
+        return residual(y * xs)
+
+    res = minimize(objective, np.ones_like(x0), method="SLSQP", bounds=bounds,
+                   constraints=[{"type": "eq", "fun": constraint}], options={"maxiter": 2000, "ftol": 1e-15})
+    res.x = res.x * xs
+    if np.max(np.abs(residual(res.x))) > 1e-7:
         raise IdentificationError(f"no description with positive masses and inertias and centres of mass on the links "
                                   f"reproduces the identified base parameters ({res.message}); the identified.json "
                                   "values stand, but cannot be written as a description")
