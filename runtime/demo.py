@@ -553,6 +553,8 @@ def run_demo(out: Path, backend: str = "auto", robot_file=None, model: str = "ph
         start = tuple(rad_to_deg(P.calibration_pose).round(6).tolist())
         summary["percent_columns"] = {"table15": _percent_column_check(TABLE15, start),
                                       "table16": _percent_column_check(TABLE16, start)}
+    from .identification.demo import identification_stage  # issue 16: identify the emulated rig
+    summary["identification"] = identification_stage(robot, out, progress)
     summary["figures"] = sorted(written)
     summary = _finite(summary)
     (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
