@@ -6,7 +6,7 @@ VPY    := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 
-.PHONY: help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench demo clean
+.PHONY: identification-record help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig (writes $(OUT))"
@@ -56,6 +56,9 @@ bench: $(STAMP)
 demo: $(STAMP)
 	$(VENV)/bin/fivebar demo --out $(OUT)
 	$(VENV)/bin/fivebar draw examples/drawings/house.dxf --true-size --out $(OUT)/drawing
+
+identification-record: $(STAMP)
+	$(VPY) -m fivebar.runtime.identification.targets --out docs/identification_targets.json
 
 clean:
 	rm -rf $(VENV) out .pytest_cache
