@@ -71,7 +71,8 @@ def regressor_files(variant: str, common: dict, params, singular_tol: float) -> 
     out = {
         f"{base}.py": render("numpy_module.py.j2", lead="#", **data),
         f"{base}.h": render("c_header.h.j2", lead="//", guard=f"{prefix.upper()}_H", **data),
-        f"{base}.c": render("c_source.c.j2", lead="//", header_name=f"{base}.h", **data),
+        f"{base}.c": render("c_source.c.j2", lead="//", header_name=f"{base}.h", **data)
+        + render("regressor_lanes.c.j2", f=data["functions"][0], prefix=prefix),
         f"{base}.json": _description(variant),
     }
     defaults = {"assembly": _num(params.assembly), "singular_tol": _num(singular_tol)}

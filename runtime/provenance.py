@@ -30,7 +30,7 @@ __all__ = ["input_files", "inputs_hash", "file_hash", "manifest", "verify_genera
 MODEL_TEMPLATES = (
     "c_header.h.j2", "c_source.c.j2", "header_comment.j2", "loop.c.j2", "matlab_computed_torque.m.j2",
     "matlab_default_parameters.m.j2", "matlab_function.m.j2", "matlab_pid_step.m.j2", "numpy_module.py.j2",
-    "opcount.md.j2",
+    "opcount.md.j2", "regressor_lanes.c.j2",
 )
 MANIFEST_NAME = "MANIFEST.json"
 FIX_CHECKOUT = "in a source checkout run `make regenerate` (and commit generated/)"

@@ -103,7 +103,7 @@ class IdentificationModel:
         if backend == "c":
             lib = ctypes.CDLL(str(_compile(model, required=True)))
             self._lib = lib
-            self._regressor_c = lib[f"fivebar_{model}_id_regressor_batch"]
+            self._regressor_c = lib[f"fivebar_{model}_id_regressor_lanes"]
             self._regressor_c.restype = ctypes.c_long
             self._regressor_c.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * 4 + [ctypes.c_double] * 2 \
                 + [ctypes.c_void_p] * 2
