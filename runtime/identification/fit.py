@@ -16,12 +16,13 @@ Steps:
    from the volts. The volts of sample k act over [t_k, t_k+1); the central differences
    at t_k see the hat-weighted mean of the motion, so the torque there is (u_k-1 + u_k)/2.
 2. q filtered zero-phase (Butterworth, ``cutoff`` Hz, forward and backward), q' and q''
-   by central differences of the filtered q.
+   by central differences of the filtered q (with fine encoders q'' from the raw q).
 3. The regressor W and the torque filtered by the same zero-phase filter (parallel
    filtering keeps W beta = tau where it held before), then decimated.
-4. Rows kept: both joints moving (|q'| above ``min_rate`` over the filter's reach -- the
-   Coulomb sign is known and no joint sticks), away from the ends; the last ``holdout``
-   of the log is not used in the fit but predicted (hold-out RMS).
+4. Equations kept: joint i's where joint i moves (|q'_i| above ``min_rate`` over the
+   filter's reach -- its Coulomb sign is known and it does not stick; a stuck joint has
+   q'' = 0, as the other joint's equation has it), away from the ends; the last
+   ``holdout`` of the log is not used in the fit but predicted (hold-out RMS).
 5. Ordinary least squares gives the residual per joint; rows weighted by its inverse;
    the bounded least squares (scipy lsq_linear) keeps the physical ones physical:
    zz12R+rotor, zz13R, zz22R+rotor, mx13R, mx12R, mx22R, ir13, ir23 >= 0 (each is a sum of
@@ -120,13 +121,22 @@ def _effective_fraction(r: np.ndarray) -> float:
 
 
 def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 0.05, holdout: float = 0.2,
-             decimate: int | None = None, bounded: bool = True, reach_periods: float = 1.0) -> Identified:
+             decimate: int | None = None, bounded: bool = True, reach_periods: float = 1.0,
+             filter: str = "butterworth", raw_acceleration: bool = False, per_joint: bool = True) -> Identified:
     """Identify the base parameters, the grouped rotor inertias and the friction from ``log``.
 
     ``robot``: the description of the robot the log comes from (geometry, drive, encoder
     resolution; its inertial parameters are not used). ``cutoff`` Hz of the zero-phase
     filters; ``min_rate`` rad/s below which a joint counts as not moving; ``holdout`` the
-    fraction of the log (at its end) kept out of the fit.
+    fraction of the log (at its end) kept out of the fit. ``filter``: "butterworth" (order 4,
+    forward and backward; rows within ``reach_periods`` filter periods of a slow joint are
+    left out) or "fir" (a symmetric Kaiser-windowed FIR, zero-phase by construction, with a
+    finite reach: rows whose two passes touch a slow joint are left out exactly -- for
+    fine sensors, where the joints' reversals and sticking must not leak into the rows).
+    ``raw_acceleration``: q'' as the second difference of the raw angles (filtered once, with
+    the regressor) instead of from the filtered angles -- for fine encoders, where it keeps
+    the accelerations' jumps at a reversal from being filtered twice. ``per_joint``: keep a
+    joint's equation wherever that joint moves (default), or only where both do.
     """
     from scipy.ndimage import minimum_filter1d
     from scipy.optimize import lsq_linear
@@ -146,16 +156,38 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
     u = P.gear_ratio * log.volts / P.torque_to_voltage  # joint-side drive torque over [t_k, t_k+1)
     tau = u.copy()
     tau[1:] = 0.5 * (u[1:] + u[:-1])
+    if filter not in ("butterworth", "fir"):
+        raise ValueError(f"filter must be 'butterworth' or 'fir', got {filter!r}")
+    half = 0
     if cutoff is None:  # ideal sensors: no filter at all
         def sosfiltfilt(sos, x, axis=0):
             return x
+        sos = None
+    elif filter == "fir":
+        from scipy.ndimage import convolve1d
+        from scipy.signal import firwin, kaiserord
+        numtaps, beta = kaiserord(80.0, cutoff / (0.5 * fs))  # 80 dB, transition = cutoff
+        half = numtaps // 2 + 1
+        taps = firwin(2 * half + 1, 1.5 * cutoff, window=("kaiser", beta), fs=fs)
+
+        def sosfiltfilt(sos, x, axis=0):
+            return convolve1d(x, taps, axis=0, mode="nearest")
         sos = None
     else:
         sos = butter(4, cutoff, fs=fs, output="sos")
     q = sosfiltfilt(sos, q_raw, axis=0)
     h = 1.0 / fs
     qd = np.gradient(q, h, axis=0)
-    qdd = np.gradient(qd, h, axis=0)
+    # q'' from the raw angles (the second difference over the hat [t_k-1, t_k+1], which the
+    # torque (u_k-1 + u_k) / 2 matches), filtered once with the regressor below: W is linear
+    # in q'', so its noise is filtered as if q had been, and the accelerations' jumps at a
+    # joint's reversal or sticking are not filtered twice.
+    if raw_acceleration:
+        qdd = np.empty_like(q_raw)
+        qdd[1:-1] = (q_raw[2:] - 2 * q_raw[1:-1] + q_raw[:-2]) / h**2
+        qdd[0], qdd[-1] = qdd[1], qdd[-2]
+    else:
+        qdd = np.gradient(qd, h, axis=0)
     try:
         W = identification_columns(robot, q, qd, qdd)
     except FivebarError as exc:
@@ -164,36 +196,43 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
     Wf = sosfiltfilt(sos, W, axis=0)
     tf = sosfiltfilt(sos, tau, axis=0)
     # Rows: both joints moving over the filter's reach, clear of the ends.
-    reach = int(math.ceil(reach_periods * fs / cutoff)) if cutoff is not None else 3
-    moving = np.all(np.abs(qd) > min_rate, axis=1)
-    moving = minimum_filter1d(moving.astype(np.uint8), size=2 * reach + 1).astype(bool)
+    reach = 2 * half + 3 if half else (int(math.ceil(reach_periods * fs / cutoff)) if cutoff is not None else 3)
+    # Per joint: its equation is kept where that joint moves (its Coulomb sign is known, it
+    # does not stick) over the filter's reach; a stuck joint leaves the other's equation
+    # valid (its q'' is then zero, as the regressor has it).
+    moving = np.abs(qd) > min_rate
+    if not per_joint:
+        moving = np.repeat(np.all(moving, axis=1, keepdims=True), 2, axis=1)
+    moving = minimum_filter1d(moving.astype(np.uint8), size=2 * reach + 1, axis=0).astype(bool)
     moving[:reach] = moving[-reach:] = False
     D = decimate or (max(1, int(fs / (4 * cutoff))) if cutoff is not None else 1)
     idx = np.arange(0, len(q), D)
     n_fit_end = int(round(len(q) * (1 - holdout)))
-    fit_rows = idx[(idx < n_fit_end - reach) & moving[idx]]
-    pred_rows = moving
-    hold_rows = idx[(idx >= n_fit_end) & moving[idx]]
+    fit = moving[idx] & (idx < n_fit_end - reach)[:, None]        # (m, 2)
+    hold = moving[idx] & (idx >= n_fit_end)[:, None]
     names = parameter_names(robot)
     npar = len(names)
-    if len(fit_rows) < 5 * npar:
-        raise IdentificationError(f"only {len(fit_rows)} usable samples in the fit segment (both joints moving faster "
-                                  f"than {min_rate:g} rad/s); at least {5 * npar} are needed for {npar} parameters -- "
+    if fit.sum() < 10 * npar:
+        raise IdentificationError(f"only {int(fit.sum())} usable equations in the fit segment (a joint moving faster "
+                                  f"than {min_rate:g} rad/s); at least {10 * npar} are needed for {npar} parameters -- "
                                   "excite longer or faster (fivebar excite)")
-    A = Wf[fit_rows]            # (m, 2, p)
-    b = tf[fit_rows]            # (m, 2)
+    rows = [idx[fit[:, j]] for j in range(2)]
+    A = [Wf[rows[j], j, :] for j in range(2)]
+    b = [tf[rows[j], j] for j in range(2)]
+    for j in range(2):
+        if len(rows[j]) < npar:
+            raise IdentificationError(f"joint {j + 1} moves in only {len(rows[j])} usable samples of the fit segment")
     # Step 5: OLS residuals per joint -> weights.
-    A2, b2 = A.reshape(-1, npar), b.reshape(-1)
+    A2, b2 = np.concatenate(A), np.concatenate(b)
     norms = np.linalg.norm(A2, axis=0)
     if np.any(norms == 0):
         raise IdentificationError(f"the data do not excite {', '.join(n for n, v in zip(names, norms) if v == 0)}")
     x_ols, *_ = np.linalg.lstsq(A2 / norms, b2, rcond=None)
     x_ols /= norms
-    r = b - np.einsum("mjp,p->mj", A, x_ols)
-    sig = np.sqrt(np.mean(r**2, axis=0))
+    sig = np.array([np.sqrt(np.mean((b[j] - A[j] @ x_ols) ** 2)) for j in range(2)])
     sig = np.where(sig > 0, sig, max(float(sig.max()), 1e-12))
-    Aw = (A / sig[None, :, None]).reshape(-1, npar)
-    bw = (b / sig[None, :]).reshape(-1)
+    Aw = np.concatenate([A[j] / sig[j] for j in range(2)])
+    bw = np.concatenate([b[j] / sig[j] for j in range(2)])
     normw = np.linalg.norm(Aw, axis=0)
     s = np.linalg.svd(Aw / normw, compute_uv=False)
     cond = float(s[0] / s[-1]) if s[-1] > 0 else math.inf
@@ -206,21 +245,27 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
     rw = bw - Aw @ x
     dof = max(len(bw) - npar, 1)
     sigma2 = float(rw @ rw) / dof
-    frac = min(_effective_fraction(rw[0::2]), _effective_fraction(rw[1::2]))
+    n0 = len(rows[0])
+    frac = min(_effective_fraction(rw[:n0]), _effective_fraction(rw[n0:]))
     cov = sigma2 / frac * np.linalg.inv((Aw / normw).T @ (Aw / normw)) / np.outer(normw, normw)
     std = np.sqrt(np.diag(cov))
     if not np.all(np.isfinite(x)) or not np.all(np.isfinite(std)):
         raise IdentificationError("the least squares gave a non-finite result (the data are degenerate)")
     pred = np.einsum("njp,p->nj", Wf, x)
-    rfit = tf[fit_rows] - pred[fit_rows]
-    rhold = tf[hold_rows] - pred[hold_rows] if len(hold_rows) else np.full((1, 2), np.nan)
-    settings = {"cutoff_hz": cutoff, "filter": "Butterworth order 4, zero-phase (sosfiltfilt)",
+    hold_rows = [idx[hold[:, j]] for j in range(2)]
+    rms = lambda rr, j: float(np.sqrt(np.mean((tf[rr, j] - pred[rr, j]) ** 2))) if len(rr) else math.nan  # noqa: E731
+    settings = {"cutoff_hz": cutoff, "filter": ("none" if cutoff is None else
+                                                "Kaiser-windowed FIR, symmetric" if filter == "fir" else
+                                                "Butterworth order 4, zero-phase (sosfiltfilt)"),
                 "differentiation": "central differences of the filtered encoder angles",
                 "decimation": D, "min_rate_rad_s": min_rate, "holdout_fraction": holdout,
+                "excluded_around_slow_joints_samples": reach,
                 "weights_per_joint_nm": sig.tolist(), "bounded": bounded,
                 "effective_sample_fraction": frac, "drive": "tau = gear_ratio * volts / torque_to_voltage"}
-    series = {"t": log.t, "measured": np.where(pred_rows[:, None], tf, np.nan),
-              "predicted": np.where(pred_rows[:, None], pred, np.nan), "fit_rows": fit_rows, "holdout_rows": hold_rows}
-    return Identified(names, x, std, _units(robot), cond, np.sqrt(np.mean(rfit**2, axis=0)),
-                      np.sqrt(np.mean(rhold**2, axis=0)), np.sqrt(np.mean(tf[fit_rows]**2, axis=0)),
-                      len(fit_rows), len(hold_rows), settings, series)
+    series = {"t": log.t, "measured": np.where(moving, tf, np.nan), "predicted": np.where(moving, pred, np.nan),
+              "holdout_start": n_fit_end}
+    fit_rows = rows
+    return Identified(names, x, std, _units(robot), cond, np.array([rms(fit_rows[j], j) for j in range(2)]),
+                      np.array([rms(hold_rows[j], j) for j in range(2)]),
+                      np.array([float(np.sqrt(np.mean(tf[fit_rows[j], j] ** 2))) for j in range(2)]),
+                      int(sum(len(r) for r in fit_rows)), int(sum(len(r) for r in hold_rows)), settings, series)

@@ -183,8 +183,8 @@ def write_report(result: Identified, robot, out: Path, data: dict) -> list[Path]
         ax = fig.add_subplot(2, 1, j + 1)
         ax.plot(t, meas[:, j], lw=0.8, label="measured (drive, filtered)")
         ax.plot(t, pred[:, j], lw=0.8, ls="--", label="predicted (identified)")
-        if len(s["holdout_rows"]):
-            ax.axvspan(t[s["holdout_rows"][0]], t[-1], color="0.9", label="hold-out")
+        if s["holdout_start"] < len(t):
+            ax.axvspan(t[s["holdout_start"]], t[-1], color="0.9", label="hold-out")
         ax.set_ylabel(f"joint {j + 1} torque (N m)")
         ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel("t (s)")

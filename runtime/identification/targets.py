@@ -7,7 +7,8 @@ drive) is excited for 20 s at 1 kHz through the emulated Q4 board, with the rig'
 description. Then: a second, held-out excitation is run on the true rig and, closed loop
 with the same controller, on rigs simulating the identified and the nominal descriptions;
 the encoder readings are compared. Finally the same with near-ideal sensors (24-bit DAC,
-2^24 counts/rev; cut-off 30 Hz, wider exclusion around the joints' reversals).
+2^24 counts/rev; cut-off 30 Hz, accelerations from the raw angles, three filter periods
+clear of each joint's reversals).
 tests/test_identification.py asserts on the same function; docs/identification.md and the
 README quote the committed record docs/identification_targets.json.
 """
@@ -100,7 +101,7 @@ def measure(iterations: int = 150, ideal: bool = True, progress=None) -> dict:
         rt_i = Robot(dataclasses.replace(truth, **fine), backend="auto")
         quarc.configure(robot=rt_i, timing="lockstep")
         log_i = run_excitation(rn_i, ex)
-        res_i = identify(log_i, rn_i, cutoff=30.0, reach_periods=3.0)
+        res_i = identify(log_i, rn_i, cutoff=30.0, reach_periods=3.0, raw_acceleration=True)
         record["ideal"] = _compare(res_i, true_values(rt_i))
         say(f"targets: ideal sensors ({time.perf_counter() - start:.1f} s)")
     quarc.configure()
