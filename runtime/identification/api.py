@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -14,7 +15,10 @@ from .experiment import read_log, run_excitation, write_log
 from .fit import identify
 from .output import write_outputs
 
-__all__ = ["excite", "identify_log"]
+__all__ = ["excite", "identify_log", "MAX_TRACKING_ERROR"]
+
+#: An excitation run whose tracking error exceeds this (rad) is refused (LogError).
+MAX_TRACKING_ERROR = 0.2
 
 
 def _say(line: str) -> None:
@@ -33,6 +37,11 @@ def excite(out, robot, emulated=None, duration: float = 20.0, board: str = "q4",
         quarc.configure(robot=emulated or robot, timing="lockstep")
     log = run_excitation(robot, ex, board=board, hil_module=hil_module, progress=progress)
     write_log(out, log, robot)
+    worst = log.meta.get("max_tracking_error_rad", 0.0)
+    if worst > MAX_TRACKING_ERROR and not log.meta.get("failure"):
+        log.meta["failure"] = (f"the robot did not follow the excitation: tracking error {math.degrees(worst):.1f} deg "
+                               f"at t = {log.meta['max_tracking_error_at_s']:.3f} s (more than "
+                               f"{math.degrees(MAX_TRACKING_ERROR):g} deg: a stop, or a description far from the robot)")
     if log.meta.get("failure"):
         from .experiment import LogError
         raise LogError(f"the excitation stopped early ({log.meta['failure']}); the log up to there is in {out}")

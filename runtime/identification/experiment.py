@@ -102,6 +102,7 @@ def run_excitation(robot, excitation: Excitation, board: str = "q4", hil_module=
         card.task_start(task, Clock.HARDWARE_CLOCK_0, fs, n)
         prev_e = np.zeros(2)
         d_f = np.zeros(2)
+        worst = (0.0, 0.0)  # (|error| rad, t s)
         step = max(1, n // 10)
         while k < n and card.task_read_encoder(task, 1, counts) > 0:
             q = q_cal + counts.astype(float) * (2 * np.pi / cpr)
@@ -112,6 +113,8 @@ def run_excitation(robot, excitation: Excitation, board: str = "q4", hil_module=
             volts[:] = code * lsb
             card.write_analog(channels, 2, volts)
             prev_e = e
+            if np.abs(e).max() > worst[0]:
+                worst = (float(np.abs(e).max()), k * dt)
             volts_log[k] = volts
             counts_log[k] = counts
             k += 1
@@ -130,7 +133,8 @@ def run_excitation(robot, excitation: Excitation, board: str = "q4", hil_module=
             "dac_range_v": float(vmax), "dac_bits": int(P.dac_bits), "samples": k,
             "controller": {"kind": "nominal-model feed-forward + joint PD", "kp_nm_per_rad": kp.tolist(),
                            "kd_nms_per_rad": kd.tolist(), "velocity_cutoff_hz": velocity_cutoff},
-            "excitation": excitation.as_dict(), "failure": failure}
+            "excitation": excitation.as_dict(), "failure": failure,
+            "max_tracking_error_rad": worst[0], "max_tracking_error_at_s": worst[1]}
     return ExperimentLog(t[:k], volts_log[:k], counts_log[:k], meta)
 
 

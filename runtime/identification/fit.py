@@ -188,11 +188,19 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
         qdd[0], qdd[-1] = qdd[1], qdd[-2]
     else:
         qdd = np.gradient(qd, h, axis=0)
-    try:
-        W = identification_columns(robot, q, qd, qdd)
-    except FivebarError as exc:
-        raise IdentificationError(f"the filtered motion leaves the model's domain ({exc}); is the log from this "
-                                  "robot (--robot) and its calibration pose right?") from None
+    # States the model cannot evaluate (a stop at the workspace's edge, a wrong calibration
+    # pose) are left out, with the filter's reach around them.
+    model = robot._identification()
+    _, status = model.regressor(q, qd, qdd, robot._id_pk, float(robot.assembly), robot.singular_tol)
+    outside = status != 0
+    if outside.mean() > 0.5:
+        first = int(np.argmax(outside))
+        raise IdentificationError(f"{100 * outside.mean():.0f} % of the log lies outside the model's domain (first at "
+                                  f"t = {log.t[first]:.3f} s, angles {np.round(q[first], 4).tolist()} rad): is the log "
+                                  "from this robot (--robot) and is its calibration pose right?")
+    if outside.any():
+        q, qd, qdd = (np.where(outside[:, None], x[np.argmin(outside)], x) for x in (q, qd, qdd))
+    W = identification_columns(robot, q, qd, qdd)
     Wf = sosfiltfilt(sos, W, axis=0)
     tf = sosfiltfilt(sos, tau, axis=0)
     # Rows: both joints moving over the filter's reach, clear of the ends.
@@ -200,7 +208,7 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
     # Per joint: its equation is kept where that joint moves (its Coulomb sign is known, it
     # does not stick) over the filter's reach; a stuck joint leaves the other's equation
     # valid (its q'' is then zero, as the regressor has it).
-    moving = np.abs(qd) > min_rate
+    moving = (np.abs(qd) > min_rate) & ~outside[:, None]
     if not per_joint:
         moving = np.repeat(np.all(moving, axis=1, keepdims=True), 2, axis=1)
     moving = minimum_filter1d(moving.astype(np.uint8), size=2 * reach + 1, axis=0).astype(bool)
