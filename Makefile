@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 INSTALL_MINUTES := 1-3
 
-.PHONY: bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc test wheel-check bench bench-check docs check-docs first-run demo clean
+.PHONY: identification-record bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc test wheel-check bench bench-check docs check-docs first-run demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig and a drawing (writes $(OUT))"
@@ -99,6 +99,9 @@ demo: $(STAMP)
 	$(VENV)/bin/fivebar demo --out $(OUT)
 	$(VENV)/bin/fivebar draw examples/drawings/house.dxf --true-size --out $(OUT)/drawing
 	$(VENV)/bin/fivebar view --out $(OUT)/view.html --run $(OUT)
+
+identification-record: $(STAMP)
+	$(VPY) -m fivebar.runtime.identification.targets --out docs/identification_targets.json
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

@@ -65,15 +65,20 @@ def to_description(result: Identified, robot) -> tuple[Parameters, dict]:
             out.append((v - target[k]))
         return np.array(out) / scale
 
-    bounds = [(1e-6, None)] * 4 + [(0.0, a) for a in lengths] + [(1e-18, None)] * 4 + [(0.0, None)]
     xs = np.abs(x0)
+    bounds = [(1e-6 / xs[j], None) for j in range(4)] + [(0.0, a / xs[4 + j]) for j, a in enumerate(lengths)] \
+        + [(1e-18 / xs[8 + j], None) for j in range(4)] + [(0.0, None)]
 
-    def objective(x):
-        return float(np.sum(((x - x0) / xs) ** 2))
+    def objective(y):
+        return float(np.sum((y - 1.0) ** 2))
 
-    res = minimize(objective, x0, method="SLSQP", bounds=bounds,
-                   constraints=[{"type": "eq", "fun": residual}], options={"maxiter": 500, "ftol": 1e-14})
-    if not res.success or np.max(np.abs(residual(res.x))) > 1e-6:
+    def constraint(y):
+        return residual(y * xs)
+
+    res = minimize(objective, np.ones_like(x0), method="SLSQP", bounds=bounds,
+                   constraints=[{"type": "eq", "fun": constraint}], options={"maxiter": 2000, "ftol": 1e-15})
+    res.x = res.x * xs
+    if np.max(np.abs(residual(res.x))) > 1e-7:
         raise IdentificationError(f"no description with positive masses and inertias and centres of mass on the links "
                                   f"reproduces the identified base parameters ({res.message}); the identified.json "
                                   "values stand, but cannot be written as a description")
@@ -178,8 +183,8 @@ def write_report(result: Identified, robot, out: Path, data: dict) -> list[Path]
         ax = fig.add_subplot(2, 1, j + 1)
         ax.plot(t, meas[:, j], lw=0.8, label="measured (drive, filtered)")
         ax.plot(t, pred[:, j], lw=0.8, ls="--", label="predicted (identified)")
-        if len(s["holdout_rows"]):
-            ax.axvspan(t[s["holdout_rows"][0]], t[-1], color="0.9", label="hold-out")
+        if s["holdout_start"] < len(t):
+            ax.axvspan(t[s["holdout_start"]], t[-1], color="0.9", label="hold-out")
         ax.set_ylabel(f"joint {j + 1} torque (N m)")
         ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel("t (s)")
