@@ -6,7 +6,7 @@ VPY    := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 
-.PHONY: help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc test wheel-check bench demo clean
+.PHONY: help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc singularity-doc check-singularity-doc test wheel-check bench demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig (writes $(OUT))"
@@ -16,6 +16,7 @@ help:
 	@echo "make diff-appendix    diff the thesis's printed equations against the derivation (docs/errata.md)"
 	@echo "make check-appendix   fail when generated/appendix_diff.json or docs/errata.md is stale"
 	@echo "make wheel-check      build the wheel, install it (not editable) in a fresh venv, run the CLI and README from it"
+	@echo "make singularity-doc  record the singular crossing (docs/singularity.json, the figure) and write docs/singularity.md"
 	@echo "make bench            benchmarks; figures written to out/bench/results.json (bench/results.json is the committed record)"
 
 $(STAMP): pyproject.toml setup.py
@@ -42,6 +43,14 @@ rig-doc: $(STAMP)
 
 check-rig-doc: $(STAMP)
 	$(VPY) -m fivebar.runtime.rigdoc --check
+
+# docs/singularity.md from its record (the crossing of the parallel singularity, issue 18).
+singularity-doc: $(STAMP)
+	$(VPY) bench/crossing.py --record docs/singularity.json --figure docs/singularity_crossing.png
+	$(VPY) -m fivebar.runtime.crossing.doc
+
+check-singularity-doc: $(STAMP)
+	$(VPY) -m fivebar.runtime.crossing.doc --check
 
 test: $(STAMP)
 	$(VPY) -m pytest -q

@@ -44,7 +44,7 @@ def crossing_figure(robot, run, plan=None, refused=None):
         draw_mechanism(ax, robot, run.qt[k], run.tool[k], color=_MODE_COLOR[mode],
                        label=f"assembly {mode:+d}" if mode else "singular")
         ax.set_title(f"{name}: t = {run.t[k]:.4f} s")
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x (mm)")
         ax.set_ylabel("y (mm)")
         ax.legend(loc="lower left", fontsize=8)
