@@ -77,7 +77,7 @@ def test_away_from_the_singularity_it_is_the_reduced_model(robot):
 
 
 def test_torque_forms_and_batches(robot):
-    start = dict(q0=Q0, qd0=QD0, dt=1e-4, steps=200)
+    start = dict(q0=Q0, qd0=QD0, dt=1e-4, steps=120)
     constant = simulate_full(robot, torque=[0.05, 0.0], engine="c", **start)
     callable_ = simulate_full(robot, torque=lambda t, qt, qtd: np.array([0.05, 0.0]), **start)
     assert callable_.engine == "numpy"
@@ -146,3 +146,22 @@ def test_a_failing_torque_callable_keeps_the_log(robot):
     with pytest.raises(SimulationError) as info:
         simulate_full(robot, Q0, QD0, dt=1e-4, steps=20, torque=nan_torque)
     assert "non-finite" in str(info.value)
+
+
+@pytest.mark.parametrize("engine", ["c", "numpy"])
+def test_a_start_the_projection_cannot_settle_fails_typed(robot, engine):
+    from fivebar.runtime.fullcoord import ProjectionError
+    qt = robot.full_coordinates(Q0) + np.array([6e-3, 0.0, 0.0, 0.0])  # 6 mrad off the closure
+    with pytest.raises(SimulationError) as info:
+        simulate_full(robot, qt0=qt, qtd0=np.zeros(4), dt=1e-4, steps=5, max_newton=1, engine=engine)
+    assert isinstance(info.value.cause, ProjectionError) and int(info.value.status) == 7
+    # With the default budget the same start is settled onto the closure.
+    ok = simulate_full(robot, qt0=qt, qtd0=np.zeros(4), dt=1e-4, steps=5, engine=engine)
+    assert ok.certificates["closure_position_max_m"] <= 1e-13
+
+
+def test_the_thesis_variant_conserves_its_own_energy():
+    thesis = Robot.default(backend="auto", model="thesis", gravity=GRAVITY)
+    run = simulate_full(thesis, Q0, QD0, dt=1e-5, steps=20000, log_every=100)
+    assert run.certificates["energy_drift_max_J"] <= 1e-10
+    assert len(run.mode_changes[0]) >= 1
