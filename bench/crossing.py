@@ -31,12 +31,12 @@ QD0 = (1.0, -0.5)
 GRAVITY = (0.0, -9.81)
 
 
-def _best_of(fn, repeat: int) -> float:
+def _best_of(fn, repeat: int, clock=time.perf_counter) -> float:
     best = float("inf")
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = clock()
         fn()
-        best = min(best, time.perf_counter() - t)
+        best = min(best, clock() - t)
     return best
 
 
@@ -57,8 +57,13 @@ def bench_crossing() -> dict:
         starts = q0 + np.zeros((batch, 2)) + np.linspace(0.0, 0.05, batch)[:, None] * [1.0, -1.0]
         wall = _best_of(lambda s=starts: simulate_full(robot, s if batch > 1 else q0, QD0, dt=dt, steps=steps,
                                                        log_every=10, engine="c"), 3)
+        cpu = _best_of(lambda s=starts: simulate_full(robot, s if batch > 1 else q0, QD0, dt=dt, steps=steps,
+                                                      log_every=10, engine="c"), 3, time.process_time)
         result[f"wall_s_{batch}"] = round(wall, 4)
         result[f"real_time_per_run_{batch}"] = round(duration * batch / wall, 1)
+        # On a loaded machine the process's CPU time says what the loop costs when it runs.
+        result[f"cpu_s_{batch}"] = round(cpu, 4)
+        result[f"real_time_per_run_{batch}_cpu"] = round(duration * batch / max(cpu, 1e-9), 1)
     short = 300
     wall_np = _best_of(lambda: simulate_full(robot, q0, QD0, dt=dt, steps=short, log_every=10, engine="numpy"), 1)
     result["numpy_reference_real_time"] = round(short * dt / wall_np, 3)

@@ -99,7 +99,8 @@ def _named(prefix: str, matrix: sp.Matrix, stages: list, symmetric: bool = False
 class KKT:
     """The staged index-1 system of one model variant (expressions in stage symbols).
 
-    ``stages`` in dependency order; ``phi`` (2x1, m), ``A`` (2x4), ``Adot_qd`` (2x1, m/s^2),
+    ``stages`` in dependency order (``base_stages`` their unguarded first part: the closure,
+    its Jacobian, the residual A q~', M~, C~ q~', G~); ``phi`` (2x1, m), ``A`` (2x4), ``Adot_qd`` (2x1, m/s^2),
     ``inertia`` M~ (4x4), ``bias`` C~ q~' + G~ (4x1), ``qdd`` (4x1) and ``lam`` (2x1) with
     Baumgarte gains alpha, beta; ``kinetic``, ``potential`` (J).
     """
@@ -110,6 +111,7 @@ class KKT:
         to = lambda e: sp.expand(to_trig_symbols(e))  # noqa: E731
         phi = _named("phi", loop_closure().applyfunc(to), st)
         A = _named("A", constraint_jacobian().applyfunc(to), st)
+        adq_rate = _named("vres", A * sp.Matrix(FULL_RATES), st)  # A q~', the velocity residual
         J = constraint_jacobian()
         J_dot = sp.zeros(2, 4)
         for qk, dqk in zip(FULL, FULL_RATES):
@@ -118,6 +120,7 @@ class KKT:
         Mt = _named("d", full.inertia.applyfunc(to), st, symmetric=True)
         hv = _named("hv", (full.coriolis * sp.Matrix(FULL_RATES)).applyfunc(lambda e: sp.factor_terms(to(e))), st)
         gt = _named("gt", full.gravity.applyfunc(to), st)
+        n_base = len(st)  # what the residuals and energies of a state need; no guard
         # The chains are coupled only through the constraint: M~ is block-diagonal per chain.
         for i, j in ((0, 1), (0, 3), (2, 1), (2, 3)):
             assert Mt[i, j] == 0, f"M~[{i},{j}] couples the chains"
@@ -136,7 +139,6 @@ class KKT:
         W = _named("w", Minv * A.T, st)
         S = _named("sc", A * W, st, symmetric=True)
         alpha, beta = ALPHA.symbol, BETA.symbol
-        adq_rate = _named("vres", A * sp.Matrix(FULL_RATES), st)  # A q~', the velocity residual
         # c = -A' q~' - 2 alpha A q~' - beta^2 Phi; S lambda = A u - c.
         r = _named("rl", A * u + adq + 2 * alpha * adq_rate + beta ** 2 * phi, st)
         dets = _s("det_s")
@@ -146,7 +148,7 @@ class KKT:
         st += [Stage(lam[0], (S[1, 1] * r[0] - S[0, 1] * r[1]) / dets),
                Stage(lam[1], (S[0, 0] * r[1] - S[0, 1] * r[0]) / dets)]
         qdd = (u - W * lam).applyfunc(sp.expand)
-        self.stages, self.phi, self.A, self.Adot_qd = st, phi, A, adq
+        self.stages, self.base_stages, self.phi, self.A, self.Adot_qd = st, st[:n_base], phi, A, adq
         self.inertia, self.bias, self.qdd, self.lam = Mt, hv + gt, qdd, lam
         self.velocity_residual = adq_rate
         v = sp.Matrix(FULL_RATES)
@@ -170,10 +172,11 @@ CS = ArrayInput("cs", tuple(TRIG[f(x)] for x in FULL for f in (sp.cos, sp.sin)),
 def _plain_functions(variant: str) -> list[FunctionSpec]:
     """Two families over the same stages: in q~ (the trig functions computed inside), and
     ``*_cs`` taking their cosines and sines (the generated C loop computes them once per
-    stage and shares them between the projection and the measures)."""
+    state). ``settle`` is the loop's projection step and measures in one call."""
     kkt = KKT(variant)
     st_dyn = list(kkt.stages)  # the dynamics carries only its own guard (S positive definite)
-    st = list(kkt.stages)
+    st_base = list(kkt.base_stages)  # no guard: the residuals of any state
+    st = list(st_base)
     inv = _projection_stages(kkt.A, st)
     q, v = sp.Matrix(FULL), sp.Matrix(FULL_RATES)
     # Position: one Gauss-Newton step towards Phi = 0 (least-norm correction).
@@ -186,35 +189,43 @@ def _plain_functions(variant: str) -> list[FunctionSpec]:
     c23, s23 = TRIG[sp.cos(FULL[1] + FULL[3])], TRIG[sp.sin(FULL[1] + FULL[3])]
     sing = s23 * c13 - c23 * s13
     col = lambda *e: sp.Matrix(e)  # noqa: E731
+    # settle: the projected rate as named stages, so that its residual A vp and its kinetic
+    # energy are computed from the rounded values the loop keeps (measured, not cancelled).
+    st_settle = list(st)
+    vp = sp.Matrix([_s(f"vp{k + 1}") for k in range(4)])
+    st_settle += [Stage(vp[k], sp.expand(v_new[k])) for k in range(4)]
     trig = set(CS.symbols)
-    st_cs = [x for x in st if x.symbol not in trig]
     st_dyn_cs = [x for x in st_dyn if x.symbol not in trig]
-    # v_new evaluated at the input state: A q~' of the projected rate is zero to rounding.
+    st_settle_cs = [x for x in st_settle if x.symbol not in trig]
     dyn = col(*kkt.qdd, *kkt.lam)
     proj = col(*q_new, *v_new, *kkt.phi, *kkt.velocity_residual)
     meas = col(kkt.kinetic, kkt.potential, tool[0], tool[1], sing, *kkt.phi, *kkt.velocity_residual)
+    settle = col(*q_new, *vp, kkt.kinetic.xreplace(dict(zip(FULL_RATES, vp))), kkt.potential, tool[0], tool[1], sing,
+                 *kkt.phi, *(kkt.A * vp))
     dyn_doc = "6: q~'' (rad/s^2), then lambda (N), the closure force"
     proj_doc = ("12: q~ after one Gauss-Newton step (rad), q~' projected at the input q~ (rad/s), "
                 "then Phi (m) and A q~' (m/s) of the input")
     meas_doc = ("9: T, V (J), tool x, y (m), the assembly measure (its sign is the mode), "
                 "then Phi (m) and A q~' (m/s): the certificates of a state")
+    settle_doc = ("17: q~ after one Gauss-Newton step (rad), vp = q~' projected at the input q~ (rad/s), then at "
+                  "(q~, vp): T, V (J), tool x, y (m), the assembly measure, Phi (m), A vp (m/s)")
     return [
         FunctionSpec("dynamics",
                      "Constrained forward dynamics in full coordinates: [q~'', lambda] of the index-1 system.",
                      [QT, QTD, TAU, P], [ALPHA, BETA], st_dyn, dyn, dyn_doc),
         FunctionSpec("constraints", "Loop closure Phi(q~) (eq 5.49) and its Jacobian A (eq 5.55), row-major.",
-                     [QT, P], [], st, col(*kkt.phi, *kkt.A), "10: Phi (m), then A (2x4, m/rad) row-major"),
+                     [QT, P], [], st_base, col(*kkt.phi, *kkt.A), "10: Phi (m), then A (2x4, m/rad) row-major"),
         FunctionSpec("project",
                      "Projection onto the constraint manifolds: q~ - A^T (A A^T)^-1 Phi and q~' - A^T (A A^T)^-1 A q~'.",
                      [QT, QTD, P], [], st, proj, proj_doc),
         FunctionSpec("measures", "Energies, tool point, assembly measure and closure residuals of a state.",
-                     [QT, QTD, P], [], st, meas, meas_doc),
+                     [QT, QTD, P], [], st_base, meas, meas_doc),
+        FunctionSpec("settle", "One projection step and the measures of its result: the simulation loop's step.",
+                     [QT, QTD, P], [], st_settle, settle, settle_doc),
         FunctionSpec("dynamics_cs", "dynamics, from the cosines and sines of q~.",
                      [CS, QTD, TAU, P], [ALPHA, BETA], st_dyn_cs, dyn, dyn_doc),
-        FunctionSpec("project_cs", "project, with the cosines and sines of q~ given.",
-                     [CS, QT, QTD, P], [], st_cs, proj, proj_doc),
-        FunctionSpec("measures_cs", "measures, from the cosines and sines of q~.",
-                     [CS, QTD, P], [], st_cs, meas, meas_doc),
+        FunctionSpec("settle_cs", "settle, with the cosines and sines of q~ given.",
+                     [CS, QT, QTD, P], [], st_settle_cs, settle, settle_doc),
     ]
 
 

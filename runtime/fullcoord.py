@@ -317,28 +317,24 @@ def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha,
         return out[:, :4], out[:, 4:]
 
     def project(q_, v_, k):
-        """Gauss-Newton steps, the velocity projection, the measures: as the C loop."""
+        """settle until the state is on both manifolds: as the C loop."""
         q_, v_ = q_.copy(), v_.copy()
         calls = np.zeros(B)
         meas = np.zeros((B, 9))
         todo = alive.copy()
         while np.any(todo):
-            out, st = fc.project(q_, v_, pk)
+            out, st = fc.settle(q_, v_, pk)
             calls += todo
             fail(todo & (st != 0), st, k)
             todo &= st == 0
-            off = todo & (np.max(np.abs(out[:, 8:10]), axis=-1) > ptol)
+            off = todo & (np.max(np.abs(out[:, 13:15]), axis=-1) > ptol)
             fail(off & (calls > max_newton), 7, k)
             off &= alive
             q_ = np.where(off[:, None], out[:, :4], q_)
             on = todo & ~off & alive
             v_ = np.where(on[:, None], out[:, 4:8], v_)
-            m, st = fc.measures(q_, v_, pk)
-            calls += on
-            fail(on & (st != 0), st, k)
-            on &= st == 0
-            meas = np.where(on[:, None], m, meas)
-            done = on & (np.max(np.abs(m[:, 5:7]), axis=-1) <= ptol) & (np.max(np.abs(m[:, 7:9]), axis=-1) <= vtol)
+            meas = np.where(on[:, None], out[:, 8:17], meas)
+            done = on & (np.max(np.abs(out[:, 15:17]), axis=-1) <= vtol)
             fail(on & ~done & (calls > max_newton), 7, k)
             todo = alive & (off | (on & ~done))
         return q_, v_, meas, calls

@@ -11,7 +11,7 @@ from fivebar.runtime.fullcoord import fullcoord_module, parameters_of
 from fivebar.runtime.provenance import inputs_hash
 from test_matlab import MATLAB_DIR, needs_octave, run_octave
 
-FUNCTIONS = ("dynamics", "constraints", "project", "measures", "dynamics_cs", "project_cs", "measures_cs",
+FUNCTIONS = ("dynamics", "constraints", "project", "measures", "settle", "dynamics_cs", "settle_cs",
              "extended_parameters")
 
 
@@ -41,10 +41,16 @@ def test_cs_kernels_are_the_angle_kernels(variant):
     qt, qtd, tau = _states(robot, 50, 3)
     cs = np.stack([f(qt[:, j]) for j in range(4) for f in (np.cos, np.sin)], axis=-1)
     for a, b in ((fc.dynamics(qt, qtd, tau, pk, 2.0, 3.0), fc.dynamics_cs(cs, qtd, tau, pk, 2.0, 3.0)),
-                 (fc.project(qt, qtd, pk), fc.project_cs(cs, qt, qtd, pk)),
-                 (fc.measures(qt, qtd, pk), fc.measures_cs(cs, qtd, pk))):
+                 (fc.settle(qt, qtd, pk), fc.settle_cs(cs, qt, qtd, pk))):
         assert not a[1].any() and not b[1].any()
         np.testing.assert_allclose(a[0], b[0], rtol=1e-12, atol=1e-12)
+    # settle is project, then measures at the projected rate.
+    s, _ = fc.settle(qt, qtd, pk)
+    p, _ = fc.project(qt, qtd, pk)
+    m, _ = fc.measures(qt, p[:, 4:8], pk)
+    np.testing.assert_allclose(s[:, :8], p[:, :8], rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(s[:, 8:], m, rtol=1e-12, atol=1e-15)
+    assert np.max(np.abs(s[:, 15:17])) < 1e-14 < np.max(np.abs(p[:, 10:12]))  # the projection did its job
 
 
 def test_baumgarte_terms_pull_towards_the_manifold():
