@@ -28,10 +28,14 @@ is then :class:`SimulationError` with the log (a :class:`FullTrajectory`).
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import importlib
 import os
 import subprocess
+import sys
+import sysconfig
 import tempfile
+import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
@@ -39,13 +43,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .backend import (_current_hash, _install, _usable_cache, _verified, build_flags, find_compiler)
+from .backend import _cpu_identity, _current_hash, _install, _usable_cache, _verified, build_flags, find_compiler
 from .errors import BackendError, FivebarError, ModelNotAvailableError, NonFiniteError, StaleGeneratedCodeError
 from .provenance import FIX_CHECKOUT, FIX_INSTALLED, verify_generated
 from .simulate import SimulationError, check_step
 
-__all__ = ["FullTrajectory", "SampledTorque", "simulate_full", "fullcoord_module", "FULL_STATUS", "LOG_WIDTH",
-           "ENGINES"]
+__all__ = ["FullTrajectory", "SampledTorque", "simulate_full", "fullcoord_module", "parameters_of", "FULL_STATUS",
+           "LOG_WIDTH", "ENGINES", "CERTIFICATES", "FullCoordinateInputError", "ProjectionError"]
 
 #: Per-run status codes of the full-coordinate simulation.
 FULL_STATUS = {0: "ok", 2: "singular", 4: "nonfinite", 6: "torque_error", 7: "not_converged"}
@@ -68,8 +72,9 @@ class FullTrajectory:
     """A full-coordinate run (SI units). Per logged sample (n): ``t`` (n,), ``qt`` and ``qtd``
     (n, ..., 4), ``lam`` (n, ..., 2) the closure force (N), ``tau`` (n, ..., 2) the applied
     torque (N m), ``work`` (n, ...) of the torques since t = 0 (J), ``kinetic``,
-    ``potential`` (n, ...) (J), ``tool`` (n, ..., 2) (m), ``assembly`` (n, ...) the mode, +1 or
-    -1 (0 exactly at the singularity). Per run: ``mode_changes`` (a list of arrays of
+    ``potential`` (n, ...) (J), ``tool`` (n, ..., 2) (m), ``assembly_measure`` (n, ...)
+    sin(psi21 + psi22 - psi11 - psi12), whose sign :attr:`assembly` is the mode (+1 or -1,
+    Robot's convention; 0 exactly at the singularity). Per run: ``mode_changes`` (a list of arrays of
     instants, s, in batch order) and ``certificates`` (arrays of batch shape, see
     :data:`CERTIFICATES`); ``engine`` "c" or "numpy"."""
 
@@ -177,9 +182,7 @@ def _library(model: str, required: bool):
 
 
 def _build_key_for(srcs, compiler, flags) -> str:
-    import hashlib
-    import sys
-    import sysconfig
+    """As the model library's key: the sources' hashes, the compiler, its flags, the ABI, the CPU."""
     digest = hashlib.sha256()
     for src in srcs:
         if not src.exists():
@@ -188,7 +191,6 @@ def _build_key_for(srcs, compiler, flags) -> str:
     digest.update(compiler.encode() + b"\0" + " ".join(flags).encode())
     digest.update((sysconfig.get_config_var("SOABI") or sys.platform).encode())
     if "-march=native" in flags:
-        from .backend import _cpu_identity
         digest.update(_cpu_identity().encode())
     return digest.hexdigest()
 
@@ -414,13 +416,16 @@ def _run_c(model, pk, qt, qtd, table, hold, dt, steps, log_every, alpha, beta, p
     cert = np.empty((B, 4))
     status = np.empty(B, dtype=np.intc)
     failed_at = np.empty(B, dtype=np.int64)
-    max_cross = 64
+    max_cross = 1024
     cross = np.zeros((B, max_cross))
     n_cross = np.zeros(B, dtype=np.int64)
     fn(B, pk.ctypes.data, qt.ctypes.data, qtd.ctypes.data, table.ctypes.data, table.shape[1], hold, dt, steps,
        log_every, alpha, beta, ptol, vtol, max_newton, log.ctypes.data, cert.ctypes.data, status.ctypes.data,
        failed_at.ctypes.data, cross.ctypes.data, max_cross, n_cross.ctypes.data)
     crossings = [cross[r, :min(int(n_cross[r]), max_cross)].copy() for r in range(B)]
+    if np.any(n_cross > max_cross):
+        warnings.warn(f"fivebar: a run changed assembly mode {int(n_cross.max())} times; only the first {max_cross} "
+                      "instants are kept", RuntimeWarning, stacklevel=3)
     return log, cert, status.astype(np.int32), failed_at, crossings, None
 
 
@@ -488,9 +493,10 @@ def simulate_full(robot, q0=None, qd0=None, dt: float = 1e-4, steps: int = 0, to
             out = _run_c(robot.model, pk, qt.reshape(B, 4), qtd.reshape(B, 4), table, hold, *args,
                          required=engine == "c")
             used = "c"
-        except BackendError:
+        except BackendError as exc:
             if engine == "c":
                 raise
+            _warn_fallback(exc)
             out = None
     else:
         out = None
@@ -512,6 +518,17 @@ def simulate_full(robot, q0=None, qd0=None, dt: float = 1e-4, steps: int = 0, to
             traj = _cut(traj, keep)
         raise SimulationError(traj, cause, status.reshape(batch), failed_at.reshape(batch))
     return traj
+
+
+_warned = False
+
+
+def _warn_fallback(exc) -> None:
+    global _warned
+    if not _warned:
+        warnings.warn(f"fivebar: the generated full-coordinate loop is unavailable, using the NumPy reference ({exc})",
+                      RuntimeWarning, stacklevel=3)
+        _warned = True
 
 
 def _callable_adapter(fn, batch):

@@ -95,13 +95,16 @@ stretched or folded at once -- status 2 if a run ever gets there). The position 
 q̃' ← q̃' − Aᵀ(AAᵀ)⁻¹Aq̃', the energies, the tool point and the assembly measure
 sin(ψ21 + ψ22 − ψ11 − ψ12) (its sign is `Robot`'s assembly mode) are generated with them.
 
-All of it goes through the model's one CSE pass and printers: `generated/<variant>_fullcoord.py`
-(NumPy, any batch shape), `.c`/`.h` (C99; a `*_cs` family takes the cosines and sines so that
-the loop computes them once per stage), `matlab/<variant>_fullcoord_*.m`, and
-`generated/<variant>_fullcoord_loop.c`: RK4 on (q̃, q̃', w) with w' = τ·[ψ11', ψ21'] the
-inputs' work, after every step the projections until |Φ|∞ ≤ `ptol` (1e-13 m) and
-|Aq̃'|∞ ≤ `vtol` (1e-12 m/s) are *measured* at the accepted state; batches of runs in one
-call. Operation counts are in `generated/opcount.md`.
+All of it goes through the same path as the model (one CSE over the module, hoisted parameter
+constants, the NumPy, C99 and MATLAB printers and templates): `generated/<variant>_fullcoord.py`
+(NumPy, any batch shape), `.c`/`.h` (C99; a `*_cs` family takes the cosines and sines, which
+the loop computes once per state), `matlab/<variant>_fullcoord_*.m`, and
+`generated/<variant>_fullcoord_loop.c` (templates/fullcoord_loop.c.j2): RK4 on (q̃, q̃', w)
+with w' = τ·[ψ11', ψ21'] the inputs' work; after every step the generated `settle` (a
+Gauss–Newton step, the velocity projection, and the measures of its result) until
+|Φ|∞ ≤ `ptol` (1e-13 m) and |Aq̃'|∞ ≤ `vtol` (1e-12 m/s) are *measured* at the accepted
+state; batches of runs in one call. The Baumgarte gains α, β default to 0 (the projection
+does the work). Operation counts are in `generated/opcount.md`.
 
 ```python
 import numpy as np
@@ -177,8 +180,8 @@ letting it be integrated. From the configuration the issue's motion crosses, 2 c
 "Open loop" is the planned torque fed to `simulate_full` (0.1 ms steps) with nothing to
 correct it. {dac_text} The emulated rig itself
 (`fivebar.runtime.rig.Rig`) integrates the reduced model, which cannot pass the singularity,
-and has no public way to run without its stops, so the check is made in the full-coordinate
-simulator. Under gravity, holding the mechanism at rest near the singularity takes a torque
+and its public API cannot remove the stop (`stop_margin` must be at least the robot's
+`singular_tol` > 0), so the check is made in the full-coordinate simulator. Under gravity, holding the mechanism at rest near the singularity takes a torque
 that grows like 1/det A_p (gravity has a component along k), hence the vertical plan's short
 duration and its peak above the drive's range.
 
