@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 INSTALL_MINUTES := 1-3
 
-.PHONY: identification-record bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc test wheel-check bench bench-check docs check-docs first-run demo clean
+.PHONY: identification-record bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc singularity-doc check-singularity-doc test wheel-check bench bench-check docs check-docs first-run demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig and a drawing (writes $(OUT))"
@@ -29,6 +29,7 @@ help:
 	@echo "make clean            remove .venv and out/"
 	@echo "make help             this list"
 	@echo "the command line: $(VENV)/bin/fivebar --help (or '. $(VENV)/bin/activate', then fivebar)"
+	@echo "make singularity-doc  record the singular crossing (docs/singularity.json, the figure) and write docs/singularity.md"
 
 # Once per clone: pip's own lines show each package as it is collected and installed.
 $(STAMP): pyproject.toml setup.py
@@ -63,6 +64,14 @@ check-rig-doc: $(STAMP)
 hil-doc: $(STAMP)
 	$(VPY) bench/hil.py --out docs/hil_timing.json
 	$(VPY) -m fivebar.runtime.quarc.timingdoc --record docs/hil_timing.json
+
+# docs/singularity.md from its record (the crossing of the parallel singularity, issue 18).
+singularity-doc: $(STAMP)
+	$(VPY) bench/crossing.py --record docs/singularity.json --figure docs/singularity_crossing.png
+	$(VPY) -m fivebar.runtime.crossing.doc
+
+check-singularity-doc: $(STAMP)
+	$(VPY) -m fivebar.runtime.crossing.doc --check
 
 test: $(STAMP)
 	$(VPY) -m pytest -q
