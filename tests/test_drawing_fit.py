@@ -88,3 +88,22 @@ def test_auto_rotation_is_at_least_as_large(robot):
     assert auto.scale >= 0.99 * fixed.scale
     q = robot.inverse_kinematics(densify(auto.apply(bar), 2e-4))   # and usable along the whole path
     assert np.all(np.isfinite(q))
+
+
+def test_best_rotation_keeps_farthest_from_the_singularities(robot):
+    # A tall frame: of the four right-angle rotations the chosen one is within 5 % of the
+    # largest fit, and its placed path keeps at least as far from the singularities (the
+    # three sines from the link geometry) as every other candidate of that size.
+    tall = np.array([[0, 0], [30, 0], [30, 100], [0, 100], [0, 0]], float)
+    best, _ = fit_drawing(robot, tall, rotation="best")
+    fits = {k: fit_drawing(robot, tall, rotation=k * np.pi / 2)[0] for k in range(4)}
+    s_top = max(t.scale for t in fits.values())
+    assert best.scale >= 0.95 * s_top * 0.99
+
+    def margin(tr):
+        q = robot.inverse_kinematics(densify(tr.apply(tall), 1e-3))
+        return min(s.min() for s in _geometry_sines(robot, q))
+
+    k_best = int(round(best.rotation_rad / (np.pi / 2))) % 4
+    rivals = [k for k, t in fits.items() if t.scale >= 0.95 * s_top and k != k_best]
+    assert all(margin(fits[k_best]) >= margin(fits[k]) - 0.02 for k in rivals)

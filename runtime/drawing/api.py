@@ -136,7 +136,7 @@ def _dash_splitter(infos, scale, min_period):
     return split, sum(1 for i in infos if i.pattern and sum(i.pattern) * scale < min_period)
 
 
-def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAULT_CONDITIONING, rotation=0.0,
+def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAULT_CONDITIONING, rotation="best",
             scale=None, true_size=False, sheet=True, order_budget_s=2.0, start_q=None, progress=None,
             content: Content | None = None):
     """Read, flatten at ``tolerance`` (m, at the final size), order and fit a DXF drawing.
@@ -181,7 +181,7 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
         steps0, _ = plan_order(rough, budget_s=0.0)
         rough_path = _path_with_travels(apply_order(rough, steps0, 1e-6 * drawing.extent))
     rough_fit = fit_drawing(robot, rough_path, min_conditioning, rotation, scale=requested, sheet=sheet)[0]
-    rotation = rough_fit.rotation_rad  # "auto" is decided once, on the rough flattening
+    rotation = rough_fit.rotation_rad  # "auto" / "best" is decided once, on the rough flattening
     s_flat = requested or rough_fit.scale
     start_units = rough_fit.invert(start_xy)
     steps = passes = None
@@ -255,7 +255,7 @@ def _commit(tmp: Path, out: Path):
 
 
 def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid+ff", min_conditioning=DEFAULT_CONDITIONING,
-         rotation=0.0, scale=None, true_size=False, tolerance=DEFAULT_TOLERANCE, gif=True, gif_frames=60,
+         rotation="best", scale=None, true_size=False, tolerance=DEFAULT_TOLERANCE, gif=True, gif_frames=60,
          hil_module=None, sheet=True, content: Content | None = None, progress=None, pen_lift=None,
          resume: bool = False) -> DrawResult:
     """Read ``dxf_path``, fit it, plan it and draw it on the (emulated) rig; write ``out``.
@@ -269,7 +269,9 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
         None: no rig, the kinematic preview only (the trace is the plan).
     min_conditioning : float
         Singularity margin (see :mod:`.fit`), default 0.25.
-    rotation : float (rad) or "auto"
+    rotation : float (rad), "auto" or "best"
+        "best" (default): of 0/90/180/270 deg the one traced best (within 5 % of the largest
+        fit, farthest from the singularities); "auto": the largest fit of 24 angles.
     scale : float, optional
         Size factor (1 = true size); default the largest that fits.
     tolerance : float

@@ -14,12 +14,12 @@ __all__ = ["register", "cmd_draw", "main"]
 
 
 def _rotation(text):
-    if text == "auto":
-        return "auto"
+    if text in ("auto", "best"):
+        return text
     try:
         return math.radians(float(text))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"rotation must be degrees or 'auto', got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"rotation must be degrees, 'best' or 'auto', got {text!r}") from None
 
 
 def _names(text):
@@ -64,7 +64,10 @@ def register(subparsers, common_parser) -> None:
                         "none (kinematic preview only)")
     p.add_argument("--margin", type=float, default=DEFAULT_CONDITIONING,
                    help=f"singularity margin: smallest |sin| of the singular angles (default {DEFAULT_CONDITIONING:g})")
-    p.add_argument("--rotation", type=_rotation, default=0.0, help="rotate the drawing, degrees, or 'auto' (largest fit)")
+    p.add_argument("--rotation", type=_rotation, default="best",
+                   help="rotate the drawing: degrees; 'best' (default: of 0/90/180/270 deg the one traced best, "
+                        "within 5%% of the largest fit and farthest from the singularities); 'auto' (largest fit "
+                        "of 24 angles)")
     size = p.add_mutually_exclusive_group()
     size.add_argument("--scale", type=float, default=None,
                       help="size factor: 1 = true size from $INSUNITS (unitless: 1 unit = 1 mm); default: the largest that fits")

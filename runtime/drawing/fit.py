@@ -284,9 +284,10 @@ def fit_drawing(robot, path_dxf, min_conditioning=DEFAULT_CONDITIONING, rotation
     robot : Robot
     path_dxf : (n, 2) array
         The whole tool path in drawing units, travel moves included (a polyline).
-    rotation : float or "auto"
-        Rotation (rad) applied to the drawing, or "auto" to search 24 angles for the
-        largest fit.
+    rotation : float, "auto" or "best"
+        Rotation (rad) applied to the drawing; "auto": of 24 angles the largest fit;
+        "best": of 0, 90, 180 and 270 deg the one traced best (:func:`_best_traced`: within
+        5 % of the largest fit, farthest from the singularities).
     scale : float, optional
         Requested scale (m per drawing unit); refused with the largest feasible one when
         it does not fit.
@@ -320,7 +321,12 @@ def fit_drawing(robot, path_dxf, min_conditioning=DEFAULT_CONDITIONING, rotation
         start_xy = robot.tool_position(robot.parameters.calibration_pose)
     coarse = workspace_grid(robot, grid_step, min_conditioning, joint_limits, start_xy)
     reach = 2 * (robot.parameters.a12 + robot.parameters.a13 + robot.parameters.b)
-    thetas = np.linspace(0, 2 * np.pi, 24, endpoint=False) if rotation == "auto" else [float(rotation)]
+    if rotation == "auto":
+        thetas = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    elif rotation == "best":
+        thetas = np.array([0.0, 0.5 * np.pi, np.pi, 1.5 * np.pi])
+    else:
+        thetas = [float(rotation)]
 
     def shape_points(s, step=grid_step):
         # Sample the shape so that consecutive points are at most half a cell apart.
@@ -345,7 +351,10 @@ def fit_drawing(robot, path_dxf, min_conditioning=DEFAULT_CONDITIONING, rotation
             results.append((best[0], th, best[1]))
     if not results:
         raise DrawingError(f"the drawing fits nowhere in the usable workspace (conditioning >= {min_conditioning:g})")
-    s_max, theta, (off_c, _) = max(results, key=lambda r: r[0])
+    if rotation == "best":
+        s_max, theta, (off_c, _) = _best_traced(robot, results, shape, scale, min_conditioning, joint_limits)
+    else:
+        s_max, theta, (off_c, _) = max(results, key=lambda r: r[0])
     # Refine on a finer raster around the coarse placement.
     box = 0.5 * s_max * np.ptp(shape, axis=0).max() * 1.6 + 0.01
     fine = _local_grid(robot, off_c, box, fine_step, min_conditioning, joint_limits, coarse)
@@ -388,6 +397,27 @@ def fit_drawing(robot, path_dxf, min_conditioning=DEFAULT_CONDITIONING, rotation
     # Offset for p = s R p_dxf + offset (the shape was centred).
     offset = np.asarray(off_ok) - s_ok * _rot(theta) @ centre
     return Transform(float(s_ok), float(theta), (float(offset[0]), float(offset[1]))), info
+
+
+def _best_traced(robot, results, shape, scale, min_conditioning, joint_limits, keep=0.95):
+    """Of the candidate placements (scale, theta, (offset, clearance)), the one traced best:
+    among those within ``keep`` of the largest scale (or fitting the requested ``scale``),
+    the one whose placed path keeps farthest from the singularities (largest smallest
+    conditioning, see :func:`conditioning`): there the joints move least per mm of the tool
+    and the tracking errors of the joints map to the smallest errors of the tool."""
+    s_top = max(r[0] for r in results)
+    pool = [r for r in results if (r[0] >= scale if scale is not None else r[0] >= keep * s_top)]
+    if not pool:
+        pool = [max(results, key=lambda r: r[0])]
+
+    def score(r):
+        s, th, (off, _) = r
+        s_eval = scale if scale is not None else s
+        pts = Transform(s_eval, th, tuple(off)).apply(densify(shape, 0.02 * np.ptp(shape, axis=0).max()))
+        ok, qt, _ = usable(robot, pts, 0.0, joint_limits)
+        return float(conditioning(qt[ok]).min()) if ok.any() else 0.0
+
+    return max(pool, key=score)
 
 
 def _local_grid(robot, centre, half, step, min_conditioning, joint_limits, coarse):
