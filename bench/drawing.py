@@ -1,7 +1,9 @@
 """Benchmark of `fivebar draw`: wall time of 20 s of robot time on the emulated rig.
 
 Targets: a drawing of 20 s of robot time takes <= 10 s of wall time (issue 9); a sheet of
-31,751 lines is ordered in <= 10 s (issue 23, ``ordering``). The lead
+31,751 lines is ordered in <= 10 s (issue 23, ``ordering``); 3 minutes of robot time
+stream through the emulated board at least 10x faster than real time (issue 23,
+``long_stream``, with the memory the run holds). The lead
 registers :func:`bench_drawing` in bench/run.py (``BENCHMARKS``). Stand-alone:
 
     python bench/drawing.py
@@ -38,6 +40,49 @@ def silkscreen_lines(n_lines=SHEET_LINES, seed=1):
             p = np.array([x, y + h + 0.3]) + rng.uniform(0, 1.5, 2)
             out.append((np.array([p, p + rng.uniform(-0.6, 0.6, 2)]), False))
     return out[:n_lines]
+
+
+LONG_ROBOT_S = 180.0
+TARGET_LONG_SPEEDUP = 10.0
+
+
+def bench_long_stream() -> dict:
+    """Stream ~3 minutes of robot time (a 16 mm circle drawn over and over, in one plan)
+    through the emulated board in lockstep with the default controller: the speed-up over
+    real time and the memory the run holds (the plan's and the trace's arrays, per sample;
+    the process's peak resident size after the run)."""
+    import resource
+    import numpy as np
+
+    from fivebar.runtime import Robot, quarc
+    from fivebar.runtime.drawing.client import stream
+    from fivebar.runtime.drawing.trajectory import Limits, plan
+
+    robot = Robot.default()
+    lim = Limits()
+    th = np.linspace(0, 2 * np.pi, 181)
+    circle = np.array([0.050, 0.112]) + 0.008 * np.stack([np.cos(th), np.sin(th)], -1)
+    turns = int(np.ceil(LONG_ROBOT_S * lim.speed / (2 * np.pi * 0.008)))
+    strokes = [np.concatenate([circle] + [circle[1:]] * (turns - 1))]
+    p = plan(robot, strokes, lim)
+    quarc.configure(robot=robot)
+    t0 = time.perf_counter()
+    trace = stream(robot, p)
+    wall = time.perf_counter() - t0
+    held = sum(getattr(x, "nbytes", 0) for x in list(vars(p).values()) + list(vars(trace).values()))
+    peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return {
+        "robot_time_s": float(p.duration),
+        "stream_wall_s": wall,
+        "speedup_over_real_time": float(p.duration) / wall,
+        "target_speedup": TARGET_LONG_SPEEDUP,
+        "meets_target": bool(float(p.duration) / wall >= TARGET_LONG_SPEEDUP),
+        "samples": int(len(trace.t)),
+        "plan_and_trace_MB": held / 1e6,
+        "plan_and_trace_bytes_per_sample": held / len(trace.t),
+        "process_peak_rss_MB": peak_rss / 1e6,
+        "failure": trace.failure,
+    }
 
 
 def bench_ordering() -> dict:
@@ -100,6 +145,7 @@ def bench_drawing() -> dict:
         "meets_target": bool((t2 - t0) * TARGET_ROBOT_S / robot_s <= TARGET_WALL_S),
         "samples": int(len(trace.t)),
         "ordering": bench_ordering(),
+        "long_stream": bench_long_stream(),
     }
 
 

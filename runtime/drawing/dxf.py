@@ -363,12 +363,6 @@ def read_dxf(path, layers=None, exclude_layers=None, hidden_layers=False, text=T
         Entities not drawn, by type and count; layers left out; far entities left out;
         repairs made while reading; hints on the units.
     """
-    from ezdxf import disassemble
-    from ezdxf import path as ezpath
-
-    from .select import far_entities, layer_selected
-    from .text import entity_text_strokes
-
     path = FsPath(path)
     if crop is not None:
         crop = tuple(float(c) for c in crop)
@@ -380,6 +374,20 @@ def read_dxf(path, layers=None, exclude_layers=None, hidden_layers=False, text=T
     msp = doc.modelspace()
     states = _layer_states(doc)
     resolve = _resolver(doc)
+    with _ezdxf_log() as messages:
+        result = _collect(doc, msp, path, states, resolve, layers, exclude_layers, hidden_layers, text, notes)
+    if messages:
+        notes.append(f"ezdxf reported {len(messages)} messages while decomposing (first: {messages[0]})")
+    return _finish(path, result, insunits, unit_to_m, notes, crop, outlier_guard)
+
+
+def _collect(doc, msp, path, states, resolve, layers, exclude_layers, hidden_layers, text, notes):
+    """The drawable curves of model space: (paths, infos, fills, skipped, layers_skipped, missing glyphs, n)."""
+    from ezdxf import disassemble
+    from ezdxf import path as ezpath
+
+    from .select import layer_selected
+    from .text import entity_text_strokes
     paths, infos, fills, skipped, layers_skipped = [], [], [], {}, {}
     missing = {}
     n_entities = 0
@@ -473,6 +481,13 @@ def read_dxf(path, layers=None, exclude_layers=None, hidden_layers=False, text=T
         for sub in subs:
             cps = np.array([(v.x, v.y, v.z) for v in sub.control_vertices()], float).reshape(-1, 3)
             add(sub, info, kind, cps)
+    return paths, infos, fills, skipped, layers_skipped, missing, n_entities
+
+
+def _finish(path, result, insunits, unit_to_m, notes, crop, outlier_guard):
+    """Outlier guard / crop, extent, hints and warnings: the Drawing."""
+    from .select import far_entities
+    paths, infos, fills, skipped, layers_skipped, missing, n_entities = result
     if n_entities == 0:
         raise DrawingError(f"{path}: the drawing is empty (no entity in model space)")
     outliers = {}
@@ -514,6 +529,9 @@ def read_dxf(path, layers=None, exclude_layers=None, hidden_layers=False, text=T
     if crop is not None:
         lo_all, hi_all = np.maximum(lo_all, crop[:2]), np.minimum(hi_all, crop[2:])
     extent = float(np.hypot(*(hi_all - lo_all)))
+    if not extent > 0:
+        raise DrawingError(f"{path}: the drawing has no extent (all its points coincide at "
+                           f"({lo_all[0]:.6g}, {lo_all[1]:.6g}))")
     drawing = Drawing(paths=paths, insunits=insunits, unit_to_m=unit_to_m, skipped=skipped, extent=extent,
                       source=str(path), notes=notes, info=infos, fills=fills, layers_skipped=layers_skipped,
                       outliers=outliers, crop=crop, missing_glyphs=missing)
