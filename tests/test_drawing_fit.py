@@ -107,3 +107,17 @@ def test_best_rotation_keeps_farthest_from_the_singularities(robot):
     k_best = int(round(best.rotation_rad / (np.pi / 2))) % 4
     rivals = [k for k, t in fits.items() if t.scale >= 0.95 * s_top and k != k_best]
     assert all(margin(fits[k_best]) >= margin(fits[k]) - 0.02 for k in rivals)
+
+
+def test_feasible_offsets_by_fft_match_brute_force():
+    from fivebar.runtime.drawing.fit import _feasible_offsets
+    rng = np.random.default_rng(3)
+    ok = rng.random((40, 50)) > 0.03
+    cells = np.unique(rng.integers(-4, 6, (60, 2)), axis=0)        # many cells: the FFT path
+    acc, (dr, dc) = _feasible_offsets(ok, cells)
+    brute = np.zeros_like(acc)
+    for a in range(acc.shape[0]):
+        for b in range(acc.shape[1]):
+            r, c = cells[:, 0] + a + dr, cells[:, 1] + b + dc
+            brute[a, b] = ok[r, c].all()
+    assert brute.any() and np.array_equal(acc, brute)

@@ -22,10 +22,14 @@ def tracking_errors(strokes_m, traced_xy, pen, stroke, resolution=1e-5):
     traced_xy = np.asarray(traced_xy, float)
     err = np.full(len(traced_xy), np.nan)
     gaps = np.zeros(len(strokes_m))
+    # The pen-down samples of each stroke, grouped once (not one pass over all samples per stroke).
+    down = np.flatnonzero((np.asarray(pen) == 1) & (np.asarray(stroke) >= 0))
+    down = down[np.argsort(np.asarray(stroke)[down], kind="stable")]
+    bounds = np.searchsorted(np.asarray(stroke)[down], np.arange(len(strokes_m) + 1))
     for i, s in enumerate(strokes_m):
-        sel = (pen == 1) & (stroke == i)
+        sel = down[bounds[i]:bounds[i + 1]]
         dense = densify(np.asarray(s, float), resolution)
-        if not sel.any():
+        if not len(sel):
             gaps[i] = np.inf
             continue
         d, _ = cKDTree(dense).query(traced_xy[sel])

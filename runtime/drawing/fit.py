@@ -177,7 +177,7 @@ def _feasible_offsets(ok, cells):
 
     The count of unusable cells under the shape's footprint at every offset is a
     correlation of the unusable raster with the footprint, computed by FFT
-    (``scipy.signal.correlate``), O(N log N) in the raster size whatever the number of
+    (``scipy.fft``), O(N log N) in the raster size whatever the number of
     cells; few cells are intersected directly."""
     ny, nx = ok.shape
     r0, c0 = cells.min(axis=0)
@@ -193,10 +193,15 @@ def _feasible_offsets(ok, cells):
             if not acc.any():
                 return None
     else:
-        from scipy.signal import correlate
-        foot = np.zeros((r1 - r0 + 1, c1 - c0 + 1))
+        from scipy import fft as sfft
+        hr, wr = r1 - r0 + 1, c1 - c0 + 1
+        foot = np.zeros((hr, wr))
         foot[cells[:, 0] - r0, cells[:, 1] - c0] = 1.0
-        bad = correlate((~ok).astype(float), foot, mode="valid", method="fft")
+        # Valid part of the convolution of the unusable raster with the flipped footprint.
+        full = (ny + hr - 1, nx + wr - 1)
+        size = [sfft.next_fast_len(n, real=True) for n in full]
+        spec = sfft.rfft2((~ok).astype(float), size) * sfft.rfft2(foot[::-1, ::-1], size)
+        bad = sfft.irfft2(spec, size)[hr - 1:ny, wr - 1:nx]
         acc = bad < 0.5
         if not acc.any():
             return None
