@@ -215,3 +215,21 @@ def test_no_stale_gif_after_a_run_without_one(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["pen"]["travel_drawn"] is True and "travel" in summary["pen"]["note"]
     assert math.isfinite(summary["duration_s"])
+
+
+def test_passes_draw_each_layer_in_turn(tmp_path):
+    from fivebar.runtime import Robot
+    from fivebar.runtime.drawing.api import Content, prepare
+
+    def build(doc, msp):
+        for k in range(6):      # layers A (y = 0) and B (y = 3) interleaved along x
+            layer = "A" if k % 2 == 0 else "B"
+            y = 0.0 if layer == "A" else 3.0
+            msp.add_line((4 * k, y), (4 * k + 2, y), dxfattribs={"layer": layer})
+    path = _save(tmp_path, build)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DrawingWarning)
+        _, strokes, tr, info = prepare(path, Robot.default(), scale=1.0, content=Content(passes="layer"))
+    ys = [round(float(tr.invert(s)[:, 1].mean()), 6) for s in strokes]
+    assert ys == [0.0] * 3 + [3.0] * 3                       # all of A, then all of B
+    assert [p["key"] for p in info["ordering"]["passes"]] == ["A", "B"]
