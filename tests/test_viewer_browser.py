@@ -18,7 +18,6 @@ import base64
 import io
 import json
 import os
-import tempfile
 import time
 from pathlib import Path
 
@@ -245,8 +244,8 @@ def test_a_screenshot_is_not_blank(page):
     # The canvas (left part) holds the drawing: not a flat white area.
     canvas = img[60:760, 50:900, :3]
     assert (canvas.std(axis=(0, 1)) > 0.05).all()
-    Path(os.environ.get("FIVEBAR_VIEWER_SHOT", tempfile.gettempdir() + "/fivebar-viewer.png")).write_bytes(
-        base64.b64decode(shot["data"]))
+    if os.environ.get("FIVEBAR_VIEWER_SHOT"):  # to look at it: FIVEBAR_VIEWER_SHOT=shot.png pytest ...
+        Path(os.environ["FIVEBAR_VIEWER_SHOT"]).write_bytes(base64.b64decode(shot["data"]))
 
 
 _RECORD: dict = {}

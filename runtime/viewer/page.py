@@ -49,7 +49,7 @@ def _limits(robot):
     return [list(map(float, r)) for r in ASSUMED_JOINT_LIMITS], "the emulated board's stops (no [limits] in the description)"
 
 
-def _run_data(run: Run, robot) -> dict:
+def _run_data(run: Run) -> dict:
     d = {"name": run.name, "source": run.source, "kind": run.kind, "n": int(len(run.t)),
          "t0": float(run.t[0]), "duration": run.duration, "step": typical_step(run.t),
          "t": _f32(run.t - run.t[0]), "q": _f32(run.q), "notes": list(run.notes)}
@@ -78,7 +78,7 @@ def page_data(robot, runs) -> dict:
             "calibration_pose": list(map(float, P.calibration_pose)), "sample_rate": float(P.sample_rate),
             "lengths": {k: float(getattr(P, k)) for k in ("a11", "a12", "a13", "a21", "a22", "a23", "b")},
         },
-        "runs": [_run_data(r, robot) for r in runs],
+        "runs": [_run_data(r) for r in runs],
     }
 
 
