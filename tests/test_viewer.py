@@ -56,6 +56,12 @@ def test_the_page_is_self_contained(robot, tmp_path):
     assert html.count("</script>") == 3
 
 
+def test_the_page_inlines_the_kinematics_of_the_robots_variant():
+    html = Robot.default(backend="numpy", model="thesis").view().html
+    assert 'var VARIANT = "thesis";' in html and 'var VARIANT = "physical";' not in html
+    assert '"variant":"thesis"' in html
+
+
 def test_a_3_s_run_at_the_board_rate_fits_in_2_mb(robot, tmp_path):
     # make demo's rig logs hold a batch of set-points: three 3 s runs at 1 kHz.
     log = tmp_path / "rig_horizontal_thesis.csv"

@@ -159,6 +159,24 @@ def test_dragging_the_tool_gives_the_angles_of_robot_inverse_kinematics(page, ro
     assert page.errors() == []
 
 
+def _slide(page, psi11_deg, psi21_deg):
+    page.evaluate("(function(){['psi11', 'psi21'].forEach(function (id, j) { var e = document.getElementById(id); "
+                  "e.value = [%r, %r][j]; e.dispatchEvent(new Event('input')); });})()" % (psi11_deg, psi21_deg))
+    page.frames(2)
+    return page.evaluate("(function(){var P = window.fivebarViewer.pose(); return {status: P.status, T: P.T || null, "
+                         "text: document.getElementById('status').textContent};})()")
+
+
+def test_the_sliders_pose_the_robot_by_its_forward_kinematics(page, robot):
+    st = _slide(page, 135.0, 40.0)
+    assert st["status"] == 0
+    np.testing.assert_allclose(st["T"], robot.tool_position(np.radians([135.0, 40.0])), rtol=0, atol=1e-12)
+    # Angles at which the loop cannot close (`fivebar fk 180 0`): said so, no distal links drawn.
+    st = _slide(page, 180.0, 0.0)
+    assert st["status"] == 1 and st["T"] is None and "the loop cannot close" in st["text"]
+    assert page.errors() == []
+
+
 def test_an_unreachable_point_is_shown_as_such_and_the_pose_kept(page, robot):
     inside = robot.tool_position(np.radians([130.0, 50.0]))
     _drag(page, [inside, inside])
