@@ -274,3 +274,16 @@ def _record(what: str, frames) -> None:
     frames = np.asarray(frames, float)
     _RECORD[what] = {"n": int(len(frames)), "median_ms": float(np.median(frames)), "max_ms": float(frames.max())}
     print(f"viewer {what} frames: {_RECORD[what]}")
+
+
+def test_the_jupyter_display_runs_the_page_inside_its_iframe(page, robot, tmp_path):
+    # (Last in this module: it navigates the browser away from the page.)
+    notebook = tmp_path / "notebook.html"
+    notebook.write_text("<!DOCTYPE html><html><body><div class='output'>" + robot.view()._repr_html_() +
+                        "</div></body></html>", encoding="utf-8")
+    page.send("Page.navigate", url=notebook.resolve().as_uri())
+    page.wait_for("(function(){var f = document.querySelector('iframe'); return !!(f && f.contentWindow && "
+                  "f.contentWindow.fivebarViewer && f.contentWindow.fivebarViewer.stats.count > 0);})()")
+    q = page.evaluate("document.querySelector('iframe').contentWindow.fivebarViewer.state.q")
+    np.testing.assert_allclose(q, robot.parameters.calibration_pose)
+    assert page.errors() == []
