@@ -177,3 +177,10 @@ def test_cli_writes_the_page_and_refuses_bad_runs_in_one_line(robot, tmp_path):
     res = _cli("view", "--out", str(tmp_path / "missing" / "v.html"))
     assert res.returncode == 2 and "does not exist" in res.stderr
     assert not (tmp_path / "w.html").exists()
+
+
+def test_the_descriptions_joint_limits_replace_the_boards(robot):
+    import dataclasses
+    limited = Robot(dataclasses.replace(robot.parameters, joint_limits=((0.5, 2.9), (-0.2, 1.6))), backend="numpy")
+    R = _data(limited.view().html)["robot"]
+    assert R["joint_limits"] == [[0.5, 2.9], [-0.2, 1.6]] and R["joint_limits_source"] == "the description's [limits]"
