@@ -56,6 +56,12 @@ def test_the_page_is_self_contained(robot, tmp_path):
     assert html.count("</script>") == 3
 
 
+def test_the_page_inlines_the_kinematics_of_the_robots_variant():
+    html = Robot.default(backend="numpy", model="thesis").view().html
+    assert 'var VARIANT = "thesis";' in html and 'var VARIANT = "physical";' not in html
+    assert '"variant":"thesis"' in html
+
+
 def test_a_3_s_run_at_the_board_rate_fits_in_2_mb(robot, tmp_path):
     # make demo's rig logs hold a batch of set-points: three 3 s runs at 1 kHz.
     log = tmp_path / "rig_horizontal_thesis.csv"
@@ -171,3 +177,10 @@ def test_cli_writes_the_page_and_refuses_bad_runs_in_one_line(robot, tmp_path):
     res = _cli("view", "--out", str(tmp_path / "missing" / "v.html"))
     assert res.returncode == 2 and "does not exist" in res.stderr
     assert not (tmp_path / "w.html").exists()
+
+
+def test_the_descriptions_joint_limits_replace_the_boards(robot):
+    import dataclasses
+    limited = Robot(dataclasses.replace(robot.parameters, joint_limits=((0.5, 2.9), (-0.2, 1.6))), backend="numpy")
+    R = _data(limited.view().html)["robot"]
+    assert R["joint_limits"] == [[0.5, 2.9], [-0.2, 1.6]] and R["joint_limits_source"] == "the description's [limits]"

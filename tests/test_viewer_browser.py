@@ -18,7 +18,6 @@ import base64
 import io
 import json
 import os
-import tempfile
 import time
 from pathlib import Path
 
@@ -160,6 +159,24 @@ def test_dragging_the_tool_gives_the_angles_of_robot_inverse_kinematics(page, ro
     assert page.errors() == []
 
 
+def _slide(page, psi11_deg, psi21_deg):
+    page.evaluate("(function(){['psi11', 'psi21'].forEach(function (id, j) { var e = document.getElementById(id); "
+                  "e.value = [%r, %r][j]; e.dispatchEvent(new Event('input')); });})()" % (psi11_deg, psi21_deg))
+    page.frames(2)
+    return page.evaluate("(function(){var P = window.fivebarViewer.pose(); return {status: P.status, T: P.T || null, "
+                         "text: document.getElementById('status').textContent};})()")
+
+
+def test_the_sliders_pose_the_robot_by_its_forward_kinematics(page, robot):
+    st = _slide(page, 135.0, 40.0)
+    assert st["status"] == 0
+    np.testing.assert_allclose(st["T"], robot.tool_position(np.radians([135.0, 40.0])), rtol=0, atol=1e-12)
+    # Angles at which the loop cannot close (`fivebar fk 180 0`): said so, no distal links drawn.
+    st = _slide(page, 180.0, 0.0)
+    assert st["status"] == 1 and st["T"] is None and "the loop cannot close" in st["text"]
+    assert page.errors() == []
+
+
 def test_an_unreachable_point_is_shown_as_such_and_the_pose_kept(page, robot):
     inside = robot.tool_position(np.radians([130.0, 50.0]))
     _drag(page, [inside, inside])
@@ -245,8 +262,8 @@ def test_a_screenshot_is_not_blank(page):
     # The canvas (left part) holds the drawing: not a flat white area.
     canvas = img[60:760, 50:900, :3]
     assert (canvas.std(axis=(0, 1)) > 0.05).all()
-    Path(os.environ.get("FIVEBAR_VIEWER_SHOT", tempfile.gettempdir() + "/fivebar-viewer.png")).write_bytes(
-        base64.b64decode(shot["data"]))
+    if os.environ.get("FIVEBAR_VIEWER_SHOT"):  # to look at it: FIVEBAR_VIEWER_SHOT=shot.png pytest ...
+        Path(os.environ["FIVEBAR_VIEWER_SHOT"]).write_bytes(base64.b64decode(shot["data"]))
 
 
 _RECORD: dict = {}
@@ -257,3 +274,16 @@ def _record(what: str, frames) -> None:
     frames = np.asarray(frames, float)
     _RECORD[what] = {"n": int(len(frames)), "median_ms": float(np.median(frames)), "max_ms": float(frames.max())}
     print(f"viewer {what} frames: {_RECORD[what]}")
+
+
+def test_the_jupyter_display_runs_the_page_inside_its_iframe(page, robot, tmp_path):
+    # (Last in this module: it navigates the browser away from the page.)
+    notebook = tmp_path / "notebook.html"
+    notebook.write_text("<!DOCTYPE html><html><body><div class='output'>" + robot.view()._repr_html_() +
+                        "</div></body></html>", encoding="utf-8")
+    page.send("Page.navigate", url=notebook.resolve().as_uri())
+    page.wait_for("(function(){var f = document.querySelector('iframe'); return !!(f && f.contentWindow && "
+                  "f.contentWindow.fivebarViewer && f.contentWindow.fivebarViewer.stats.count > 0);})()")
+    q = page.evaluate("document.querySelector('iframe').contentWindow.fivebarViewer.state.q")
+    np.testing.assert_allclose(q, robot.parameters.calibration_pose)
+    assert page.errors() == []
