@@ -252,14 +252,15 @@ class CRigEngine:
         """``step(n)`` bound to the rig's present arrays and settings (for the HIL plant, which owns
         its rig and changes neither; ~4 us a call instead of ~15). Rebind after any change."""
         self.step(0)
-        _, head, ptrs, stuck, hits, tail, fn, _keep = self._step_args
+        _, head, stuck, hits, fn, _keep = self._step_args
         rig = self.rig
 
         def step(n: int) -> None:
             stuck[...] = rig.stuck
-            fn(*head, n, *ptrs, *tail)
+            fn(*head, n)
             rig.stuck = stuck != 0
             rig.t += n / rig.sample_rate
+        step.keep_alive = _keep  # the structs and arrays the pointers in ``head`` point into
         return step
 
     def supports(self, controller) -> bool:

@@ -154,9 +154,11 @@ def test_generated_files_are_complete_and_stamped():
         names = list(_functions(variant)) + ["default_parameters", "pid_step", "computed_torque"]
         expected |= {f"{variant}_{n}.m" for n in names}
     present = {p.name for p in MATLAB_DIR.glob("*.m")}
-    # Beside them only the parameter extension the kernels may call, and the full-coordinate
-    # model's files (tests/test_fullcoord_codegen.py checks those).
-    extra = {n for n in present - expected if not any(n.startswith(f"{v}_fullcoord_") for v in VARIANTS)}
+    # Beside them only the parameter extension the kernels may call, the full-coordinate
+    # model's files (tests/test_fullcoord_codegen.py checks those) and the identification
+    # model's (tests/test_regressor.py).
+    identification = {f"{v}_{n}.m" for v in VARIANTS for n in ("regressor", "base_parameters", "regressor_extended_parameters")}
+    extra = {n for n in present - expected - identification if not any(n.startswith(f"{v}_fullcoord_") for v in VARIANTS)}
     assert expected <= present and extra <= {f"{v}_extended_parameters.m" for v in VARIANTS}
     for name in sorted(expected):
         text = (MATLAB_DIR / name).read_text(encoding="utf-8")
