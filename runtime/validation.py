@@ -27,9 +27,11 @@ import numpy as np
 
 from .errors import ArgumentError, RunTooLargeError, ShapeError
 
-__all__ = ["real_array", "split_mask", "remask", "agree", "batch_shape", "whole_number", "positive_number",
-           "nonnegative_gains", "available_memory", "run_bytes", "check_run_size", "log_rows", "MAX_STEPS",
-           "MEMORY_BUDGET", "check_controller_period"]
+__all__ = ["real_array", "split_mask", "remask", "agree", "agree_states", "fit", "batch_shape", "whole_number",
+           "positive_number", "choice", "nonnegative_gains", "finite_result", "check_singular_tol", "available_memory",
+           "run_bytes", "log_rows", "check_run_size", "check_controller_period", "simulation_arguments",
+           "rig_arguments", "rig_run_arguments", "controller_arguments", "robot_arguments", "MAX_STEPS",
+           "MEMORY_BUDGET", "PERIOD_RTOL", "SINGULAR_TOL_MIN"]
 
 #: The most steps a run may take: t = k dt stays exact in a double and k fits a C long.
 MAX_STEPS = 2**53
@@ -116,13 +118,11 @@ def _shape_list(shapes: dict) -> str:
     return ", ".join(f"{k} {tuple(v)}" for k, v in shapes.items())
 
 
-def agree(target: tuple | None = None, target_name: str = "", core: int = 1, **arrays) -> tuple:
+def agree(target: tuple | None = None, target_name: str = "", **arrays) -> tuple:
     """The common shape of ``arrays`` (name -> array or shape), refused by name when they do not broadcast.
 
-    ``core`` trailing axes of each are the per-state entries (never broadcast against a
-    batch axis of another argument when their lengths differ). With ``target`` (a full
-    shape, batch + entries), every array must broadcast *to* it exactly; ``target_name``
-    says whose shape that is (e.g. "the rig's batch (3,)").
+    With ``target`` (a full shape, batch + entries), every array must broadcast *to* it
+    exactly; ``target_name`` says whose shape that is (e.g. "the rig's batch (3,)").
     """
     shapes = {k: tuple(np.shape(v)) if not isinstance(v, tuple) else v for k, v in arrays.items() if v is not None}
     if target is not None:
@@ -252,7 +252,9 @@ def check_run_size(caller: str, rows, batch: tuple, arrays: int, advice: str, ar
         if max_rows < 2:
             hint = "" if rows == 1 else f" (two samples of this batch alone need {_bytes(run_bytes(2, batch, arrays))}: split the batch)"
         elif steps is not None:
-            hint = f" (log_every >= {math.ceil(steps / (max_rows - 1)):.0f} fits)"
+            # A log of steps with log_every k has ceil(steps / k) + 1 rows: the smallest k that fits.
+            k = math.ceil(steps / (max_rows - 1))
+            hint = f" (log_every >= {k:.0f} fits)"
         else:
             hint = ""
         raise RunTooLargeError(argument, need, have,
@@ -260,6 +262,8 @@ def check_run_size(caller: str, rows, batch: tuple, arrays: int, advice: str, ar
                                f"run{'s' if runs != 1 else ''} x {arrays} arrays of 2 doubles), more than the "
                                f"{_bytes(have)} of memory available; {advice}{hint}")
 
+
+# --- one meaning in every engine, values ---------------------------------------------------
 
 def check_controller_period(controller, sample_rate: float) -> None:
     """A :class:`PID` runs once per board sample: its period ``dt`` must be the board's, in
@@ -376,7 +380,7 @@ def simulation_arguments(caller: str, q0, qd0=_MISSING, torque=None, setpoint=_M
 def choice(value, name: str, options: tuple):
     """``value`` when it is one of ``options`` (strings), else ArgumentError listing them."""
     if not (isinstance(value, str) and value in options):
-        raise ArgumentError(name, f"{name} must be one of {', '.join(repr(o) for o in options)}, got {_short(value)}")
+        raise ArgumentError(name, f"{name} must be one of {', '.join(options)}, got {_short(value)}")
     return value
 
 

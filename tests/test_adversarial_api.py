@@ -327,3 +327,19 @@ def test_every_option_given_nonsense_is_a_typed_error(robots, entry):
             if not accepted:
                 raw.append(f"{entry}({name}={bad!r}) was accepted")
     assert not raw, "\n".join(raw)
+
+
+def test_the_suggested_log_every_is_the_smallest_that_fits(monkeypatch):
+    """For every small run and budget: the log_every the refusal names fits, one less does not
+    (the rows counted as simulate.log_steps keeps them)."""
+    from fivebar.runtime.simulate import log_steps
+    for steps in range(1, 120):
+        for budget_rows in range(2, 30):
+            monkeypatch.setattr(validation, "MEMORY_BUDGET", int(validation.run_bytes(budget_rows, (3,), 4)))
+            if len(log_steps(steps, 1)) <= budget_rows:
+                continue
+            with pytest.raises(RunTooLargeError) as info:
+                validation.check_run_size("t", validation.log_rows(steps, 1), (3,), 4, "", steps=steps)
+            k = int(str(info.value).split("log_every >= ")[1].split(" ")[0])
+            assert len(log_steps(steps, k)) <= budget_rows
+            assert k == 1 or len(log_steps(steps, k - 1)) > budget_rows
