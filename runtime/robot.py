@@ -63,9 +63,7 @@ def _plain_vector(value, size: int):
 
 
 def _sign(value, name: str) -> int:
-    if value not in (1, -1) or isinstance(value, bool):
-        raise ValueError(f"{name} must be +1 or -1, got {value!r}")
-    return int(value)
+    return validation.sign(value, name)
 
 
 class Robot:
@@ -281,8 +279,7 @@ class Robot:
         """Full coordinates (..., 4) of the working mode's solution, whichever assembly mode it
         is in, plus that assembly mode (...,) -- for workspace studies over both modes."""
         x = _states(p, 2, "p", "tool point [x, y] in m")
-        wm = self.working_mode if working_mode is None else (_sign(working_mode[0], "working_mode[0]"),
-                                                             _sign(working_mode[1], "working_mode[1]"))
+        wm = self.working_mode if working_mode is None else validation.mode_pair(working_mode, "working_mode")
         out = self._call("inverse_kinematics", (x,), (float(wm[0]), float(wm[1])), x, masked=masked)
         return out[..., :4], out[..., 4].astype(int)
 

@@ -30,7 +30,7 @@ from .errors import ArgumentError, RunTooLargeError, ShapeError
 __all__ = ["real_array", "split_mask", "remask", "agree", "agree_states", "fit", "batch_shape", "whole_number",
            "positive_number", "choice", "nonnegative_gains", "finite_result", "check_singular_tol", "available_memory",
            "run_bytes", "log_rows", "check_run_size", "check_controller_period", "simulation_arguments",
-           "rig_arguments", "rig_run_arguments", "controller_arguments", "robot_arguments", "MAX_STEPS",
+           "rig_arguments", "rig_run_arguments", "controller_arguments", "robot_arguments", "sign", "mode_pair", "MAX_STEPS",
            "MEMORY_BUDGET", "PERIOD_RTOL", "SINGULAR_TOL_MIN"]
 
 #: The most steps a run may take: t = k dt stays exact in a double and k fits a C long.
@@ -475,16 +475,28 @@ def controller_arguments(what: str, robot=None, dt=_MISSING, mode=_MISSING, **na
         nonnegative_gains("kg m^2, joint side", rotor_inertia_reflected=named["rotor_inertia_reflected"])
 
 
+def sign(value, name: str) -> int:
+    """A mode: +1 or -1 (an int or an integral float; not True)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or value not in (1, -1):
+        raise ArgumentError(name, f"{name} must be +1 or -1, got {_short(value)}")
+    return int(value)
+
+
+def mode_pair(value, name: str) -> tuple:
+    """A pair of modes, each +1 or -1 (a working mode)."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ArgumentError(name, f"{name} must be a pair of signs (+1 or -1), got {_short(value)}")
+    return (sign(value[0], f"{name}[0]"), sign(value[1], f"{name}[1]"))
+
+
 def robot_arguments(backend, model, assembly, working_mode, singular_tol) -> None:
     """Robot(...)'s options by name: the backend, the model variant's name, the modes (+1 or
     -1) and singular_tol (see check_singular_tol)."""
     choice(backend, "backend", ("auto", "c", "numpy"))
     if not isinstance(model, str):
         raise ArgumentError("model", f"model must be the name of a model variant ('physical', 'thesis'), got {_short(model)}")
-    if assembly is not None and (isinstance(assembly, (bool, np.bool_)) or assembly not in (1, -1)):
-        raise ArgumentError("assembly", f"assembly must be +1 or -1, got {_short(assembly)}")
+    if assembly is not None:
+        sign(assembly, "assembly")
     if working_mode is not None:
-        if isinstance(working_mode, (str, bytes)) or not hasattr(working_mode, "__len__") or len(working_mode) != 2 \
-                or any(isinstance(w, (bool, np.bool_)) or w not in (1, -1) for w in working_mode):
-            raise ArgumentError("working_mode", f"working_mode must be a pair of signs (+1 or -1), got {_short(working_mode)}")
+        mode_pair(working_mode, "working_mode")
     check_singular_tol(singular_tol)

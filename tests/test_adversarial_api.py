@@ -170,6 +170,17 @@ def test_at_the_floor_both_backends_refuse_the_same_states_and_agree_on_the_rest
                 assert np.all(np.isfinite(r.forward_dynamics(state, [1.0, 1.0], [0.1, 0.1])))
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("mode, fragment", [
+    ((0, 1), "working_mode[0] must be +1 or -1, got 0"), ((1, 2), "working_mode[1] must be +1 or -1, got 2"),
+    ((True, 1), "working_mode[0] must be +1 or -1, got True"), (1, "working_mode must be a pair of signs"),
+    ((1, 1, 1), "working_mode must be a pair of signs"), ("+-", "working_mode must be a pair of signs"),
+    ((np.array([1, 1]), 1), "working_mode[0] must be +1 or -1"),
+])
+def test_a_working_mode_given_to_the_inverse_kinematics_is_a_pair_of_signs(robots, backend, mode, fragment):
+    refused(ArgumentError, lambda: robots[backend].inverse_kinematics(X, working_mode=mode), fragment)
+
+
 # --- controllers ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("kwargs, fragment", [
