@@ -167,14 +167,14 @@ def test_runs_that_cannot_fit_are_refused_before_they_start(robots, rigs, no_wor
 
 def test_the_suggested_log_every_fits(robots, monkeypatch):
     """The log_every the refusal suggests makes the same run fit (and one less does not)."""
-    monkeypatch.setattr(validation, "MEMORY_BUDGET", 200_000)
+    monkeypatch.setattr(validation, "MEMORY_BUDGET", int(validation.run_bytes(100, (4,), 4)))
     r = robots["numpy"]
-    err = refused(RunTooLargeError, lambda: rk4(r, np.tile(CAL, (4, 1)), [0, 0], 1e-5, 2000))
+    err = refused(RunTooLargeError, lambda: rk4(r, np.tile(CAL, (4, 1)), [0, 0], 1e-5, 300))
     k = int(str(err).split("log_every >= ")[1].split(" ")[0])
-    traj = rk4(r, np.tile(CAL, (4, 1)), [0, 0], 1e-5, 2000, log_every=k)
-    assert traj.q.shape[1:] == (4, 2)
-    if k > 1:
-        refused(RunTooLargeError, lambda: rk4(r, np.tile(CAL, (4, 1)), [0, 0], 1e-5, 2000, log_every=k - 1))
+    traj = rk4(r, np.tile(CAL, (4, 1)), [0, 0], 1e-5, 300, log_every=k)
+    assert traj.q.shape[1:] == (4, 2) and len(traj.t) <= 100
+    assert k == 4  # ceil(300 / 99): 76 rows; log_every 3 keeps 101
+    refused(RunTooLargeError, lambda: rk4(r, np.tile(CAL, (4, 1)), [0, 0], 1e-5, 300, log_every=k - 1))
 
 
 def test_a_rig_batch_whose_state_cannot_fit_is_refused(robots, no_work):
