@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
+from . import validation
 from .backend import load_backend
 from .description import PARAMETER_ORDER, Parameters, load_description
-from . import validation
 from .errors import STATUS_ERRORS, ClosureError, NonFiniteError, UnreachableError
 
 __all__ = ["Robot", "DEFAULT_SINGULAR_TOL"]
