@@ -27,9 +27,11 @@ import numpy as np
 
 from .errors import ArgumentError, RunTooLargeError, ShapeError
 
-__all__ = ["real_array", "split_mask", "remask", "agree", "batch_shape", "whole_number", "positive_number",
-           "nonnegative_gains", "available_memory", "run_bytes", "check_run_size", "log_rows", "MAX_STEPS",
-           "MEMORY_BUDGET", "check_controller_period"]
+__all__ = ["real_array", "split_mask", "remask", "agree", "agree_states", "fit", "batch_shape", "whole_number",
+           "positive_number", "choice", "nonnegative_gains", "finite_result", "check_singular_tol", "available_memory",
+           "run_bytes", "log_rows", "check_run_size", "check_controller_period", "simulation_arguments",
+           "rig_arguments", "rig_run_arguments", "controller_arguments", "robot_arguments", "sign", "mode_pair", "MAX_STEPS",
+           "MEMORY_BUDGET", "PERIOD_RTOL", "SINGULAR_TOL_MIN"]
 
 #: The most steps a run may take: t = k dt stays exact in a double and k fits a C long.
 MAX_STEPS = 2**53
@@ -116,13 +118,11 @@ def _shape_list(shapes: dict) -> str:
     return ", ".join(f"{k} {tuple(v)}" for k, v in shapes.items())
 
 
-def agree(target: tuple | None = None, target_name: str = "", core: int = 1, **arrays) -> tuple:
+def agree(target: tuple | None = None, target_name: str = "", **arrays) -> tuple:
     """The common shape of ``arrays`` (name -> array or shape), refused by name when they do not broadcast.
 
-    ``core`` trailing axes of each are the per-state entries (never broadcast against a
-    batch axis of another argument when their lengths differ). With ``target`` (a full
-    shape, batch + entries), every array must broadcast *to* it exactly; ``target_name``
-    says whose shape that is (e.g. "the rig's batch (3,)").
+    With ``target`` (a full shape, batch + entries), every array must broadcast *to* it
+    exactly; ``target_name`` says whose shape that is (e.g. "the rig's batch (3,)").
     """
     shapes = {k: tuple(np.shape(v)) if not isinstance(v, tuple) else v for k, v in arrays.items() if v is not None}
     if target is not None:
@@ -252,7 +252,9 @@ def check_run_size(caller: str, rows, batch: tuple, arrays: int, advice: str, ar
         if max_rows < 2:
             hint = "" if rows == 1 else f" (two samples of this batch alone need {_bytes(run_bytes(2, batch, arrays))}: split the batch)"
         elif steps is not None:
-            hint = f" (log_every >= {math.ceil(steps / (max_rows - 1)):.0f} fits)"
+            # A log of steps with log_every k has ceil(steps / k) + 1 rows: the smallest k that fits.
+            k = math.ceil(steps / (max_rows - 1))
+            hint = f" (log_every >= {k:.0f} fits)"
         else:
             hint = ""
         raise RunTooLargeError(argument, need, have,
@@ -260,6 +262,8 @@ def check_run_size(caller: str, rows, batch: tuple, arrays: int, advice: str, ar
                                f"run{'s' if runs != 1 else ''} x {arrays} arrays of 2 doubles), more than the "
                                f"{_bytes(have)} of memory available; {advice}{hint}")
 
+
+# --- one meaning in every engine, values ---------------------------------------------------
 
 def check_controller_period(controller, sample_rate: float) -> None:
     """A :class:`PID` runs once per board sample: its period ``dt`` must be the board's, in
@@ -376,7 +380,7 @@ def simulation_arguments(caller: str, q0, qd0=_MISSING, torque=None, setpoint=_M
 def choice(value, name: str, options: tuple):
     """``value`` when it is one of ``options`` (strings), else ArgumentError listing them."""
     if not (isinstance(value, str) and value in options):
-        raise ArgumentError(name, f"{name} must be one of {', '.join(repr(o) for o in options)}, got {_short(value)}")
+        raise ArgumentError(name, f"{name} must be one of {', '.join(options)}, got {_short(value)}")
     return value
 
 
@@ -471,16 +475,28 @@ def controller_arguments(what: str, robot=None, dt=_MISSING, mode=_MISSING, **na
         nonnegative_gains("kg m^2, joint side", rotor_inertia_reflected=named["rotor_inertia_reflected"])
 
 
+def sign(value, name: str) -> int:
+    """A mode: +1 or -1 (an int or an integral float; not True)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or value not in (1, -1):
+        raise ArgumentError(name, f"{name} must be +1 or -1, got {_short(value)}")
+    return int(value)
+
+
+def mode_pair(value, name: str) -> tuple:
+    """A pair of modes, each +1 or -1 (a working mode)."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ArgumentError(name, f"{name} must be a pair of signs (+1 or -1), got {_short(value)}")
+    return (sign(value[0], f"{name}[0]"), sign(value[1], f"{name}[1]"))
+
+
 def robot_arguments(backend, model, assembly, working_mode, singular_tol) -> None:
     """Robot(...)'s options by name: the backend, the model variant's name, the modes (+1 or
     -1) and singular_tol (see check_singular_tol)."""
     choice(backend, "backend", ("auto", "c", "numpy"))
     if not isinstance(model, str):
         raise ArgumentError("model", f"model must be the name of a model variant ('physical', 'thesis'), got {_short(model)}")
-    if assembly is not None and (isinstance(assembly, (bool, np.bool_)) or assembly not in (1, -1)):
-        raise ArgumentError("assembly", f"assembly must be +1 or -1, got {_short(assembly)}")
+    if assembly is not None:
+        sign(assembly, "assembly")
     if working_mode is not None:
-        if isinstance(working_mode, (str, bytes)) or not hasattr(working_mode, "__len__") or len(working_mode) != 2 \
-                or any(isinstance(w, (bool, np.bool_)) or w not in (1, -1) for w in working_mode):
-            raise ArgumentError("working_mode", f"working_mode must be a pair of signs (+1 or -1), got {_short(working_mode)}")
+        mode_pair(working_mode, "working_mode")
     check_singular_tol(singular_tol)
