@@ -149,9 +149,11 @@ singularity `simulate_full` is the reduced model's `rk4` to 1e-10 rad (tests/tes
 ## Speed (bench/crossing.py, `make bench` entry `crossing`)
 
 3 s of the free motion ({speed['mode_changes_in_run']} mode changes) at 0.1 ms steps in the generated loop:
-**{speed['real_time_per_run_1']:.0f}× real time** for one run ({speed['wall_s_1'] * 1e3:.1f} ms), {speed['real_time_per_run_64']:.0f}× per
-run in a batch of 64, against {speed['numpy_reference_real_time']:.2g}× for the NumPy reference (target 100×;
-{machine['cores']} cores shared with other work, load average {machine['load_average']:.1f} when recorded).
+**{speed['real_time_per_run_1']:.0f}× real time** by the wall clock for one run ({speed['wall_s_1'] * 1e3:.1f} ms),
+{speed['real_time_per_run_64']:.0f}× per run in a batch of 64, against {speed['numpy_reference_real_time']:.2g}× for the NumPy
+reference (target 100×). The machine was shared ({machine['cores']} cores, load average
+{machine['load_average']:.1f} when recorded): by the process's own CPU time the loop runs at
+{speed['real_time_per_run_1_cpu']:.0f}× (one run) and {speed['real_time_per_run_64_cpu']:.0f}× per run (64).
 
 ## Crossing on purpose (runtime/crossing)
 
