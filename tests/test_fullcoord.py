@@ -165,3 +165,18 @@ def test_the_thesis_variant_conserves_its_own_energy():
     run = simulate_full(thesis, Q0, QD0, dt=1e-5, steps=20000, log_every=100)
     assert run.certificates["energy_drift_max_J"] <= 1e-10
     assert len(run.mode_changes[0]) >= 1
+
+
+@pytest.mark.parametrize("engine", ["c", "numpy"])
+def test_in_a_batch_a_failed_run_is_frozen_and_the_others_finish(robot, engine):
+    good = robot.full_coordinates(Q0)
+    bad = good + np.array([6e-3, 0.0, 0.0, 0.0])
+    with pytest.raises(SimulationError) as info:
+        simulate_full(robot, qt0=np.stack([good, bad]), qtd0=np.zeros((2, 4)), dt=1e-4, steps=20, max_newton=1,
+                      engine=engine)
+    err = info.value
+    assert err.status.tolist() == [0, 7] and err.failed_at.tolist() == [-1, 0]
+    log = err.log
+    assert log.qt.shape == (21, 2, 4)
+    np.testing.assert_array_equal(log.qt[:, 1], np.broadcast_to(log.qt[0, 1], (21, 4)))  # frozen
+    assert np.max(np.abs(log.qt[-1, 0] - log.qt[0, 0])) > 1e-6  # the good run moved

@@ -119,3 +119,11 @@ def test_bad_inputs(horizontal, qs):
     # From near the singular set back onto it.
     again = singular_configuration(horizontal, qs + np.array([0.0, 1e-3, 0.0, 0.0]))
     np.testing.assert_allclose(again, qs, atol=1e-9)
+
+
+def test_after_its_duration_the_plan_rests_at_its_end(plan):
+    q_end, qd_end, qdd_end = plan.state(plan.duration)
+    q_late, qd_late, qdd_late = plan.state(plan.duration + 0.5)
+    np.testing.assert_array_equal(q_late, q_end)
+    assert np.max(np.abs(qd_late)) < 1e-12 and np.max(np.abs(qdd_late)) < 1e-9
+    np.testing.assert_allclose(plan.torque(plan.duration + 0.5), plan.torque(plan.duration), atol=1e-12)

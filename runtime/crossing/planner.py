@@ -257,7 +257,8 @@ class Plan:
         return self.time_law.t_singular
 
     def state(self, t):
-        t = np.asarray(t, dtype=float)
+        """q~, q~', q~'' at t (s); before 0 and after the duration the plan rests at its ends."""
+        t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
         return path_state(self.robot, self.path, self.time_law(t), self.time_law(t, 1), self.time_law(t, 2))
 
     def torque(self, t, with_force: bool = False):
