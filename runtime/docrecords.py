@@ -145,12 +145,29 @@ def _replace_between(text: str, begin: str, end: str, new: str, where: str) -> s
 
 # --- the house of make demo (README) -----------------------------------------------------------
 
-HOUSE_SENTENCE = re.compile(r"at true size is traced within [0-9.]+ mm \(RMS [0-9.]+ mm\) of the drawing")
+#: The README's sentence on the house (wrapped anywhere); its two numbers come from the record.
+HOUSE_SENTENCE = re.compile(r"at\s+true\s+size\s+is\s+traced\s+within\s+([0-9.]+)\s+mm\s+\(RMS\s+([0-9.]+)\s+mm\)")
+
+
+def house_numbers(record: dict) -> tuple[str, str]:
+    """The house's max and rms tracking errors (mm) as the README prints them."""
+    return f"{record['max_tracking_error_mm']:.2f}", f"{record['rms_tracking_error_mm']:.2f}"
 
 
 def render_house_sentence(record: dict) -> str:
-    return (f"at true size is traced within {record['max_tracking_error_mm']:.2f} mm "
-            f"(RMS {record['rms_tracking_error_mm']:.2f} mm) of the drawing")
+    mx, rms = house_numbers(record)
+    return f"at true size is traced within {mx} mm (RMS {rms} mm)"
+
+
+def _with_house_numbers(readme: str, record: dict) -> str:
+    mx, rms = house_numbers(record)
+
+    def put(m):
+        text = m.group(0)
+        return text[:m.start(1) - m.start(0)] + mx + text[m.end(1) - m.start(0):m.start(2) - m.start(0)] + rms + \
+            text[m.end(2) - m.start(0):]
+
+    return HOUSE_SENTENCE.sub(put, readme)
 
 
 # --- first-run times (README) -------------------------------------------------------------------
@@ -173,7 +190,7 @@ def render_first_run(record: dict) -> str:
     return f"""{FIRST_RUN_BEGIN}
 Measured on a fresh clone (`make first-run` writes `bench/first_run.json`): {m['cores']} cores
 shared with other work, {m['platform']}, Python {m['python']}, niced; pip's download cache
-{'warm' if record['pip_cache_warm'] else 'empty (every package downloaded)'}, the compile cache empty. `make demo`, first run (the venv and its install included): {one('demo_first')};
+{'warm' if record['pip_cache_warm'] else 'empty (every package fetched from the index)'}, the compile cache empty. `make demo`, first run (the venv and its install included): {one('demo_first')};
 later runs: {one('demo_later')}. `make test`: {one('test')}. On a busy machine the wall time
 is what grows; the CPU time is what the work costs.
 {FIRST_RUN_END}"""
@@ -198,7 +215,7 @@ def write(house: Path | None = None, python_control: bool = True) -> list[Path]:
                                   encoding="utf-8")
     readme = README.read_text(encoding="utf-8")
     if HOUSE_RECORD.exists():
-        readme = HOUSE_SENTENCE.sub(render_house_sentence(json.loads(HOUSE_RECORD.read_text(encoding="utf-8"))), readme)
+        readme = _with_house_numbers(readme, json.loads(HOUSE_RECORD.read_text(encoding="utf-8")))
     if FIRST_RUN_RECORD.exists():
         readme = _replace_between(readme, FIRST_RUN_BEGIN, FIRST_RUN_END,
                                   render_first_run(json.loads(FIRST_RUN_RECORD.read_text(encoding="utf-8"))), "README.md")
@@ -220,7 +237,7 @@ def check() -> list[str]:
     if HOUSE_RECORD.read_text(encoding="utf-8") != _text(without_wall_clock(house)):
         problems.append("docs/drawing_house.json holds wall-clock fields or is not in its canonical form")
     found = HOUSE_SENTENCE.findall(readme)
-    if found != [render_house_sentence(house)]:
+    if found != [house_numbers(house)]:
         problems.append(f"README.md: the house's numbers {found or '(sentence not found)'} are not what "
                         f"docs/drawing_house.json gives: {render_house_sentence(house)!r}")
     first = render_first_run(json.loads(FIRST_RUN_RECORD.read_text(encoding="utf-8")))
