@@ -142,14 +142,18 @@ def test_realtime_task_samples_come_by_the_wall_clock_and_overflow():
 
 
 def test_a_plant_slower_than_real_time_lags_instead_of_diverging():
-    with card(timing="realtime") as c:
+    # The NumPy rig integrates a 1 ms sample of a moving robot in more than 1 ms of CPU time.
+    with card(timing="realtime", engine="numpy", substeps=4) as c:
+        c.write_analog(CH, 2, np.array([2.0, 2.0]))
         calls, t0 = 0, time.monotonic()
-        while time.monotonic() - t0 < 0.3:
+        while time.monotonic() - t0 < 0.4:
             _counts(c)
             calls += 1
-        wall = time.monotonic() - t0
-        assert c.plant.t <= wall + 0.002  # never ahead of the wall clock
-        assert calls > 50  # each call costs at most about one rig sample, not the whole backlog
+        board = c._board
+        assert c.plant.t <= board.wall_plant_time()  # never ahead of the wall clock
+        assert board.lag > 0.05  # the time spent integrating was not counted ...
+        assert c.plant.t < time.monotonic() - t0  # ... so plant time runs slower than the wall clock
+        assert calls > 5  # and the client still gets its calls answered
 
 
 def test_configure_checks_its_arguments():

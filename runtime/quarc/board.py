@@ -183,10 +183,10 @@ class BoardState:
         """Bring the plant up to the wall clock (realtime, and auto while no task runs).
 
         The plant advances in whole rig samples here (it lags the wall clock by less than
-        one). Where the machine integrates a span slower than real time (CPU time of this
-        thread, not a wait for the processor: a process held up by others catches up), the
-        time spent integrating it is not counted: plant time then runs slower than the wall
-        clock (``lag`` sums what was not counted) instead of falling ever further behind.
+        one). Where the machine integrates a span slower than real time (judged by the CPU
+        time of this thread: a process merely held up by others catches up afterwards), the
+        wall time spent integrating it is not counted: plant time then runs slower than the
+        wall clock (``lag`` sums what was not counted) instead of falling ever further behind.
         """
         if self.plant.pending and not getattr(threading.current_thread(), "plant_clock", False):
             self.plant.issue_pending()
@@ -203,8 +203,11 @@ class BoardState:
             span = steps / plant.fs
             cpu = _thread_time()
             self.advance_to(plant.t + span, exact=False)
-            spent = _thread_time() - cpu
-            if spent > span:  # slower than real time: the plant's clock stops while it is integrated
+            if _thread_time() - cpu > span:
+                # Slower than real time: the plant's clock stops while it is integrated (all the
+                # wall time it took, so that the backlog cannot grow on a machine that also
+                # shares the processor with others).
+                spent = _monotonic() - now
                 self.anchor_wall += spent
                 self.lag += spent
 
