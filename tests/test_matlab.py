@@ -152,6 +152,8 @@ def test_generated_files_are_complete_and_stamped():
     expected = set()
     for variant in VARIANTS:
         names = list(_functions(variant)) + ["default_parameters", "pid_step", "computed_torque"]
+        # The identification model (derive/regressor.py), with its own parameter extension.
+        names += ["regressor", "base_parameters", "regressor_extended_parameters"]
         expected |= {f"{variant}_{n}.m" for n in names}
     present = {p.name for p in MATLAB_DIR.glob("*.m")}
     # Beside them only the parameter extension the kernels may call.
