@@ -15,7 +15,9 @@ trajectory, ramp included:
 
 - the joint ranges (the description's ``[limits]``, else the board's stops) with a margin;
 - every singularity sine (|sin psi12|, |sin psi22|, links 13 and 23) at least
-  ``min_conditioning`` (0.25, as the drawing planner);
+  ``min_conditioning`` (0.25, as the drawing planner) along the reference, and at least
+  0.12 with each joint 3 deg off it (the tracking error the controller may leave; near
+  the workspace's edge the sine falls fast, and the stops are at 0.05);
 - the drive: the voltage the nominal model needs at most ``voltage_fraction`` of the DAC
   range (room for the feedback), its RMS motor torque at most the motor's nominal torque.
 
@@ -38,6 +40,13 @@ __all__ = ["Excitation", "design_excitation", "ExcitationError", "identification
 
 #: Coulomb friction sign(q') is smoothed as tanh(q' / RATE_BAND) in the design (rad/s).
 RATE_BAND = 0.02
+#: The singularity margin is checked at the reference shifted by this much in each joint
+#: (rad, 3 deg): the tracking error the controller may leave.
+TRACKING_ALLOWANCE = math.radians(3.0)
+#: ... where the singularity sine must stay at least this (the stops are at 0.05).
+ROBUST_CONDITIONING = 0.12
+_SHIFTS = (np.array([0.0, 0.0]), np.array([1.0, 1.0]), np.array([1.0, -1.0]), np.array([-1.0, 1.0]),
+           np.array([-1.0, -1.0]))
 
 
 class ExcitationError(FivebarError, ValueError):
@@ -152,11 +161,20 @@ class _Problem:
         q, qd, qdd = ex.reference(self.t)
         viol = 0.0
         viol += np.sum(np.maximum(self.lo - q, 0) + np.maximum(q - self.hi, 0))
-        qt, status = self.fk(q, self.robot._p, float(self.robot.assembly))
-        if np.any(status != 0):
-            return 10.0 + 10.0 * np.mean(status != 0) + viol, math.inf, {}
-        cmin = float(conditioning(qt).min())
-        viol += max(self.min_cond - cmin, 0.0) * 10
+        # The margin must hold for the robot, not only for its reference: near the workspace's
+        # edge a few degrees of tracking error take the singularity sine from 0.2 to the
+        # stop's 0.05. So it is checked at the reference shifted by +-TRACKING_ALLOWANCE too.
+        cmin = crob = math.inf
+        for shift in _SHIFTS:
+            qt, status = self.fk(q + shift * TRACKING_ALLOWANCE, self.robot._p, float(self.robot.assembly))
+            if np.any(status != 0):
+                return 10.0 + 10.0 * np.mean(status != 0) + viol, math.inf, {}
+            c = float(conditioning(qt).min())
+            if shift.any():
+                crob = min(crob, c)
+            else:
+                cmin = c
+        viol += max(self.min_cond - cmin, 0.0) * 10 + max(ROBUST_CONDITIONING - crob, 0.0) * 10
         robot = self.robot
         try:
             tau = drive_torque_model(robot, q, qd, qdd)
@@ -174,7 +192,7 @@ class _Problem:
             return 10.0 + viol, math.inf, {}
         s = np.linalg.svd(A / norms, compute_uv=False)
         cond = float(s[0] / s[-1]) if s[-1] > 0 else math.inf
-        margins = {"min_conditioning": cmin, "peak_volts": vpk, "v_max": self.v_max,
+        margins = {"min_conditioning": cmin, "min_conditioning_3deg_off": crob, "peak_volts": vpk, "v_max": self.v_max,
                    "rms_motor_torque_nm": motor_rms, "motor_nominal_torque_nm": self.tau_rms_max,
                    "joint_range_rad": [[float(q[:, j].min()), float(q[:, j].max())] for j in range(2)],
                    "joint_limits_rad": [[float(self.lo[j]), float(self.hi[j])] for j in range(2)]}

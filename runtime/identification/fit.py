@@ -30,7 +30,8 @@ Steps:
    and friction >= 0; zz23R = I23 + m23 c23 (c23 - a23) and the cross moments may have
    either sign.
 6. Standard deviations from sigma^2 (A^T A)^-1 of the weighted problem, sigma^2 from the
-   residual, inflated by the residuals' correlation time (effective number of samples).
+   residual, inflated by the residuals' correlation time (effective number of samples),
+   or from a block jackknife over ten time blocks where that is larger.
 """
 from __future__ import annotations
 
@@ -45,6 +46,8 @@ from .experiment import ExperimentLog, LogError
 
 __all__ = ["Identified", "identify", "IdentificationError", "NONNEGATIVE", "parameter_names"]
 
+#: Time blocks of the jackknife that widens the standard deviations (step 6).
+JACKKNIFE_BLOCKS = 10
 #: Parameters bounded below by zero in the fit (see step 5).
 NONNEGATIVE = ("zz12R+rotor", "zz13R", "zz22R+rotor", "mx13R", "mx12R", "mx22R", "ir13", "ir23",
                "viscous_1", "viscous_2", "coulomb_1", "coulomb_2")
@@ -257,6 +260,22 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
     frac = min(_effective_fraction(rw[:n0]), _effective_fraction(rw[n0:]))
     cov = sigma2 / frac * np.linalg.inv((Aw / normw).T @ (Aw / normw)) / np.outer(normw, normw)
     std = np.sqrt(np.diag(cov))
+    # Block jackknife over time (JACKKNIFE_BLOCKS blocks): errors that are correlated over
+    # longer than the residuals show (a reversal, a sticking episode leaking through the
+    # filter) widen the intervals; the larger of the two estimates is reported.
+    t_eq = np.concatenate([rows[0], rows[1]])
+    edges = np.quantile(t_eq, np.linspace(0, 1, JACKKNIFE_BLOCKS + 1))
+    block = np.clip(np.searchsorted(edges, t_eq, side="right") - 1, 0, JACKKNIFE_BLOCKS - 1)
+    Aj = Aw / normw
+    xs = []
+    for k in range(JACKKNIFE_BLOCKS):
+        keep_k = block != k
+        if keep_k.sum() > 2 * npar:
+            xs.append(np.linalg.lstsq(Aj[keep_k], bw[keep_k], rcond=None)[0] / normw)
+    if len(xs) >= 3:
+        xs = np.array(xs)
+        jack = np.sqrt((len(xs) - 1) / len(xs) * np.sum((xs - xs.mean(axis=0)) ** 2, axis=0))
+        std = np.maximum(std, jack)
     if not np.all(np.isfinite(x)) or not np.all(np.isfinite(std)):
         raise IdentificationError("the least squares gave a non-finite result (the data are degenerate)")
     pred = np.einsum("njp,p->nj", Wf, x)
