@@ -52,7 +52,7 @@ def sidecar_path(path) -> Path:
     return path.with_name(path.name + ".json") if path.suffix != ".csv" else path.with_suffix(".json")
 
 
-def tracking_gains(robot, natural_frequency: float = 25.0, damping: float = 0.8):
+def tracking_gains(robot, natural_frequency: float = 40.0, damping: float = 0.8):
     """Joint-side PD gains (Kp N m/rad, Kd N m s/rad) per joint from the nominal inertia at
     the calibration pose (the reduced M's diagonal plus the reflected rotor)."""
     P = robot.parameters
