@@ -71,7 +71,6 @@ def _angle_hint(arr: np.ndarray, name: str) -> None:
         f"{np.array2string(np.radians(state), precision=4)} rad", UnitWarning, stacklevel=4)
 
 
-_isfinite = math.isfinite
 _PLAIN = (float, int, np.float64)
 _FLOAT_MAX = sys.float_info.max
 
@@ -185,7 +184,7 @@ class Robot:
             return None
         plain = []
         for k, (v, n) in enumerate(zip(vectors, sizes)):
-            # (the first vector is always the active angles q: beyond a turn, the hint path)
+            # (the first vector is always the active angles q: beyond two turns, the hint path)
             pv = _plain_vector(v, n, ANGLE_HINT_LIMIT if k == 0 else _FLOAT_MAX)
             if pv is None:
                 return None
