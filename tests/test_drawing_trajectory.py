@@ -110,3 +110,15 @@ def test_drive_torque_inverts_the_forward_dynamics(robot):
     tau = drive_torque(robot, q, qd, qdd, friction=False)
     tau_mech = tau - P.gear_ratio**2 * P.rotor_inertia * qdd      # the rotor's share stays in the drive
     np.testing.assert_allclose(robot.forward_dynamics(q, qd, tau_mech), qdd, rtol=1e-8, atol=1e-8)
+
+
+def test_a_plan_too_long_for_memory_is_refused_at_once():
+    import time as _time
+    from fivebar.runtime import Robot
+    from fivebar.runtime.drawing.dxf import DrawingError
+    from fivebar.runtime.drawing.trajectory import plan as make_plan
+    zigzag = np.tile([[0.050, 0.112], [0.060, 0.112]], (15000, 1))     # 300 m of path: over 3 h at 25 mm/s
+    t0 = _time.perf_counter()
+    with pytest.raises(DrawingError, match="too long to plan.*GB"):
+        make_plan(Robot.default(), [zigzag])
+    assert _time.perf_counter() - t0 < 30

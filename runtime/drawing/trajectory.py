@@ -326,6 +326,24 @@ def drive_check(robot, tau, headroom):
     return bool(a[k, j] <= limit), volts, (int(k), int(j)), limit
 
 
+#: Bytes a plan holds per sample (its arrays, the trace's and the client's logs: measured
+#: 160 by bench/drawing.py ``long_stream``, with margin) and the most a plan may take.
+PLAN_BYTES_PER_SAMPLE = 200
+MAX_PLAN_BYTES = 2e9
+
+
+def _check_size(moves, limits, dt):
+    """Refuse at once a drawing whose plan cannot fit in memory (its duration at full speed
+    is a lower bound), saying how much it needs and what to change."""
+    length = sum(float(np.hypot(*np.diff(np.asarray(p), axis=0).T).sum()) for p, _, _ in moves)
+    t_min = length / limits.speed
+    need = t_min / dt * PLAN_BYTES_PER_SAMPLE
+    if need > MAX_PLAN_BYTES:
+        raise DrawingError(f"the drawing is too long to plan in one piece: {length:.1f} m of tool path, at least "
+                           f"{t_min / 60:.0f} min of robot time, {need / 1e9:.1f} GB of set-points (at most "
+                           f"{MAX_PLAN_BYTES / 1e9:.0f} GB); draw it in parts (--crop, --layers) or faster (--speed)")
+
+
 def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, min_conditioning=DEFAULT_CONDITIONING,
          settle: float = 0.1, pen_delay: float = 0.0) -> Plan:
     """Time-parametrise, turn into joint set-points and check against the drive.
@@ -344,6 +362,7 @@ def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, 
     start_xy = robot.tool_position(start_q)
     approach = approach_path(robot, start_q, np.asarray(strokes_m[0])[0], min_conditioning)
     moves = tool_path(strokes_m, start_xy, approach)
+    _check_size(moves, limits, dt)
     notes = []
     coulomb_motor = np.asarray(P.coulomb) / P.gear_ratio
     if np.any(coulomb_motor > P.motor_nominal_torque):
