@@ -67,6 +67,16 @@ def _path_with_travels(strokes):
     return np.concatenate(strokes)
 
 
+def _hull_outline(pts):
+    """The closed outline (k, 2) of the convex hull of ``pts`` (the points themselves when flat)."""
+    from scipy.spatial import ConvexHull, QhullError
+    try:
+        v = pts[ConvexHull(pts).vertices]
+    except (QhullError, ValueError):
+        return pts
+    return np.vstack([v, v[:1]])
+
+
 def _length(poly):
     return float(np.hypot(*np.diff(poly, axis=0).T).sum()) if len(poly) > 1 else 0.0
 
@@ -174,9 +184,10 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
     rough, _ = flatten(drawing, drawing.extent * 1e-3, pen_width=content.pen_width / s_rough,
                        fill=content.fill, with_info=True)
     if sheet:
-        # Straight travels stay in the convex hull, which the fit keeps usable anyway: the
-        # file's order places the drawing as well as any other.
-        rough_path = _path_with_travels([p for p, _ in rough])
+        # The fit keeps the drawing's convex hull usable, and every stroke and straight
+        # travel lies in it: the hull's outline places the drawing as its whole path would
+        # (the fit after the ordering checks every point).
+        rough_path = _hull_outline(np.concatenate([p for p, _ in rough]))
     else:
         steps0, _ = plan_order(rough, budget_s=0.0)
         rough_path = _path_with_travels(apply_order(rough, steps0, 1e-6 * drawing.extent))
