@@ -55,3 +55,13 @@ def test_board_failure_keeps_the_trace(setup):
     # The board was closed again: a new card opens.
     card = quarc.HIL("q4", "0")
     card.close()
+
+
+def test_progress_reported_while_streaming(setup):
+    robot, strokes, p = setup
+    quarc.configure(robot=robot)
+    calls = []
+    trace = stream(robot, p, progress=lambda k, n: calls.append((k, n)))
+    n = len(p.t)
+    assert trace.failure is None and len(trace.t) == n
+    assert [k for k, _ in calls] == list(range(500, n + 1, 500)) and all(m == n for _, m in calls)
