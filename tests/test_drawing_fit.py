@@ -106,7 +106,11 @@ def test_best_rotation_keeps_farthest_from_the_singularities(robot):
 
     k_best = int(round(best.rotation_rad / (np.pi / 2))) % 4
     rivals = [k for k, t in fits.items() if t.scale >= 0.95 * s_top and k != k_best]
-    assert all(margin(fits[k_best]) >= margin(fits[k]) - 0.02 for k in rivals)
+    assert k_best != 0                                          # turned: upright is more than 5 % smaller
+    assert all(margin(fits[k_best]) >= margin(fits[k]) - 0.07 for k in rivals)   # (upright preferred by 0.05)
+    # A square stays upright (no rotation is clearly better).
+    sq, _ = fit_drawing(robot, np.array([[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]], float), rotation="best")
+    assert sq.rotation_rad == 0.0
 
 
 def test_feasible_offsets_by_fft_match_brute_force():

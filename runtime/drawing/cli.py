@@ -66,8 +66,8 @@ def register(subparsers, common_parser) -> None:
                    help=f"singularity margin: smallest |sin| of the singular angles (default {DEFAULT_CONDITIONING:g})")
     p.add_argument("--rotation", type=_rotation, default="best",
                    help="rotate the drawing: degrees; 'best' (default: of 0/90/180/270 deg the one traced best, "
-                        "within 5%% of the largest fit and farthest from the singularities); 'auto' (largest fit "
-                        "of 24 angles)")
+                        "within 5%% of the largest fit and farthest from the singularities; upright unless another "
+                        "is clearly better); 'auto' (largest fit of 24 angles)")
     size = p.add_mutually_exclusive_group()
     size.add_argument("--scale", type=float, default=None,
                       help="size factor: 1 = true size from $INSUNITS (unitless: 1 unit = 1 mm); default: the largest that fits")

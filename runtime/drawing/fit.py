@@ -292,7 +292,8 @@ def fit_drawing(robot, path_dxf, min_conditioning=DEFAULT_CONDITIONING, rotation
     rotation : float, "auto" or "best"
         Rotation (rad) applied to the drawing; "auto": of 24 angles the largest fit;
         "best": of 0, 90, 180 and 270 deg the one traced best (:func:`_best_traced`: within
-        5 % of the largest fit, farthest from the singularities).
+        5 % of the largest fit, farthest from the singularities; upright unless another is
+        better by more than 0.05 in the smallest sine).
     scale : float, optional
         Requested scale (m per drawing unit); refused with the largest feasible one when
         it does not fit.
@@ -404,7 +405,7 @@ def fit_drawing(robot, path_dxf, min_conditioning=DEFAULT_CONDITIONING, rotation
     return Transform(float(s_ok), float(theta), (float(offset[0]), float(offset[1]))), info
 
 
-def _best_traced(robot, results, shape, scale, min_conditioning, joint_limits, keep=0.95):
+def _best_traced(robot, results, shape, scale, min_conditioning, joint_limits, keep=0.95, prefer_upright=0.05):
     """Of the candidate placements (scale, theta, (offset, clearance)), the one traced best:
     among those within ``keep`` of the largest scale (or fitting the requested ``scale``),
     the one whose placed path keeps farthest from the singularities (largest smallest
@@ -422,7 +423,15 @@ def _best_traced(robot, results, shape, scale, min_conditioning, joint_limits, k
         ok, qt, _ = usable(robot, pts, 0.0, joint_limits)
         return float(conditioning(qt[ok]).min()) if ok.any() else 0.0
 
-    return max(pool, key=score)
+    scores = [score(r) for r in pool]
+    best = int(np.argmax(scores))
+    # Upright unless another rotation is clearly better: a drawing is turned only when that
+    # makes it more than 5 % larger or keeps it markedly (0.05 in the sine) farther from the
+    # singularities.
+    upright = [i for i, r in enumerate(pool) if abs(np.sin(r[1])) < 1e-12 and np.cos(r[1]) > 0]
+    if upright and scores[best] - scores[upright[0]] < prefer_upright:
+        return pool[upright[0]]
+    return pool[best]
 
 
 def _local_grid(robot, centre, half, step, min_conditioning, joint_limits, coarse):
