@@ -29,6 +29,9 @@ help:
 	@echo "make clean            remove .venv and out/"
 	@echo "make help             this list"
 	@echo "the command line: $(VENV)/bin/fivebar --help (or '. $(VENV)/bin/activate', then fivebar)"
+	@echo "make bench-viewer     the viewer's frame times in headless Chromium into bench/viewer.json"
+	@echo "make identification-record  measure the identification targets into docs/identification_targets.json"
+	@echo "make check-singularity-doc  fail when docs/singularity.md is not what its record renders"
 	@echo "make singularity-doc  record the singular crossing (docs/singularity.json, the figure) and write docs/singularity.md"
 
 # Once per clone: pip's own lines show each package as it is collected and installed.

@@ -7,7 +7,9 @@ generated files are hashed from (:mod:`fivebar.provenance`), so editing it marks
 """
 from __future__ import annotations
 
-__all__ = ["PARAMETER_ORDER", "STATUS", "MODEL_STATUS", "RUN_STATUS", "STATUS_TEXT", "DEFAULT_SINGULAR_TOL", "SINGULAR_TOL_MIN"]
+import math
+
+__all__ = ["PARAMETER_ORDER", "STATUS", "MODEL_STATUS", "RUN_STATUS", "STATUS_TEXT", "DEFAULT_SINGULAR_TOL", "SINGULAR_TOL_MIN", "ASSUMED_JOINT_LIMITS", "STOP_MARGIN"]
 
 #: Order of the physical parameter vector handed to the generated code (eq 5.31's links,
 #: chain 1 then chain 2, then the tool offset b, masses, centres of mass, inertias, gravity).
@@ -44,3 +46,13 @@ DEFAULT_SINGULAR_TOL = 1e-4
 #: The smallest singular_tol accepted (every backend, MATLAB included): below it the model's
 #: rounding error near the singularity (growing as 1/sin^2) makes the C and NumPy engines disagree.
 SINGULAR_TOL_MIN = 1e-5
+
+#: Joint ranges (rad) the emulated board's rig uses when the description gives none: each
+#: proximal link stays on the workspace side of the base line. An assumption from link
+#: interference -- the thesis prints no joint ranges (docs/hil.md). Read by the board, the
+#: drawing planner and the viewer.
+ASSUMED_JOINT_LIMITS = ((0.0, math.pi), (0.0, math.pi))
+#: |sin(angle between links 13 and 23)| at which the emulated mechanism meets its stop (the
+#: rig's default; read by the viewer too). The thesis's poses have 0.56 (90 deg, 90 deg) to
+#: 0.99 (120 deg, 60 deg).
+STOP_MARGIN = 0.05

@@ -16,6 +16,7 @@ from .description import Parameters, load_description  # noqa: E402
 from .errors import (ArgumentError, BackendError, ClosureError, CompilerNotFoundError, ConfigurationError, DescriptionError,  # noqa: E402
                      FivebarError, InputError, ModelNotAvailableError, NonFiniteError, SingularityError,
                      RunTooLargeError, ShapeError, StaleGeneratedCodeError, UnitWarning, UnreachableError)
+from .crossing.planner import CrossingPlanError, UnboundedTorqueError  # noqa: E402  (numpy only)
 from .robot import Robot
 from .simulate import SimulationError, StepRejectedError
 
@@ -24,4 +25,5 @@ __all__ = [
     "ConfigurationError", "ClosureError", "SingularityError", "UnreachableError", "NonFiniteError",
     "StaleGeneratedCodeError", "BackendError", "CompilerNotFoundError", "ModelNotAvailableError",
     "SimulationError", "StepRejectedError", "UnitWarning", "ArgumentError", "ShapeError", "RunTooLargeError",
+    "UnboundedTorqueError", "CrossingPlanError",
 ]

@@ -152,7 +152,7 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
     ``velocity_cutoff`` (Hz) of the rate estimate: by default the description's
     (``[control] velocity_cutoff``, 50 Hz).
     """
-    if velocity_cutoff is None:
+    if velocity_cutoff is None and isinstance(rig, Rig):
         velocity_cutoff = rig.robot.parameters.velocity_cutoff
     validation.rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff)
     if not (isinstance(duration, (int, float, np.floating, np.integer)) and np.isfinite(duration) and duration >= 0):

@@ -46,7 +46,7 @@ import numpy as np
 from .backend import _cpu_identity, _current_hash, _install, _usable_cache, _verified, build_flags, find_compiler
 from .errors import BackendError, FivebarError, ModelNotAvailableError, NonFiniteError, StaleGeneratedCodeError
 from .provenance import FIX_CHECKOUT, FIX_INSTALLED, verify_generated
-from .simulate import SimulationError, check_step
+from .runs import SimulationError, check_step
 
 __all__ = ["FullTrajectory", "SampledTorque", "simulate_full", "fullcoord_module", "parameters_of", "FULL_STATUS",
            "LOG_WIDTH", "ENGINES", "CERTIFICATES", "FullCoordinateInputError", "ProjectionError"]

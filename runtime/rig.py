@@ -39,6 +39,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fivebar.contract import STOP_MARGIN  # |sin| at which the mechanism meets its stop
+
 from . import validation
 from .engine import c_rig_engine
 from .errors import STATUS_ERRORS, NonFiniteError, SingularityError
@@ -46,9 +48,6 @@ from .robot import Robot
 
 __all__ = ["Rig", "RigLog", "STOP_MARGIN", "REST_RATE"]
 
-#: |sin(angle between links 13 and 23)| at which the emulated mechanism meets its stop.
-#: The thesis's poses have 0.56 (90 deg, 90 deg) to 0.99 (120 deg, 60 deg).
-STOP_MARGIN = 0.05
 #: Joints slower than this (rad/s) count as at rest for sticking.
 REST_RATE = 1e-3
 

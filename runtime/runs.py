@@ -17,7 +17,7 @@ from fivebar.contract import STATUS
 from .errors import FivebarError
 
 __all__ = ["Trajectory", "SimulationError", "StepRejectedError", "ENERGY_ATOL", "ENERGY_RTOL", "RUN_STATUS",
-           "log_steps", "single_run_log"]
+           "log_steps", "single_run_log", "check_step"]
 
 #: Step guard tolerances (J, and relative to the energy turned over in the step).
 ENERGY_ATOL = 1e-12
@@ -110,3 +110,11 @@ def single_run_log(logs, failed_at: int, dt: float, frozen):
         logs = [np.append(logs[0], failed_at * dt)] + [np.concatenate([a, np.asarray(b)[None]])
                                                       for a, b in zip(logs[1:], frozen)]
     return logs
+
+
+def check_step(dt, steps):
+    if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)) or not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer, float)) or int(steps) != steps or steps < 0:
+        raise ValueError(f"steps must be a non-negative integer, got {steps!r}")
+    return float(dt), int(steps)

@@ -34,8 +34,9 @@ from fivebar.contract import STATUS
 from . import validation
 from .engine import c_loop_engine
 from .errors import STATUS_ERRORS, NonFiniteError
+from .fullcoord import simulate_full  # noqa: F401  (the full-coordinate formulation: through the singularity)
 from .runs import (ENERGY_ATOL, ENERGY_RTOL, RUN_STATUS, SimulationError, StepRejectedError, Trajectory,  # noqa: F401
-                   log_steps, single_run_log)
+                   check_step, log_steps, single_run_log)
 
 __all__ = ["Trajectory", "SimulationError", "StepRejectedError", "rk4", "integrate", "ENERGY_ATOL", "ENERGY_RTOL",
            "RUN_STATUS", "simulate_full"]
@@ -47,14 +48,6 @@ def _check_state(value, name, what):
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite ({what}), got {value!r}")
     return arr
-
-
-def check_step(dt, steps):
-    if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)) or not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer, float)) or int(steps) != steps or steps < 0:
-        raise ValueError(f"steps must be a non-negative integer, got {steps!r}")
-    return float(dt), int(steps)
 
 
 class _Model:
@@ -289,10 +282,3 @@ def _c_engine(robot):
     if robot.backend != "c":
         return None
     return c_loop_engine(robot)
-
-
-def simulate_full(robot, *args, **kwargs):
-    """The full-coordinate simulation, which passes through the parallel singularity (and
-    reports the assembly-mode changes and its certificates): see fivebar.runtime.fullcoord."""
-    from .fullcoord import simulate_full as full
-    return full(robot, *args, **kwargs)

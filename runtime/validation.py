@@ -25,7 +25,7 @@ import os
 
 import numpy as np
 
-from .errors import ArgumentError, RunTooLargeError, ShapeError
+from .errors import ArgumentError, NonFiniteError, RunTooLargeError, ShapeError
 
 __all__ = ["real_array", "split_mask", "remask", "agree", "agree_states", "fit", "batch_shape", "whole_number",
            "positive_number", "choice", "nonnegative_gains", "finite_result", "check_singular_tol", "available_memory",
@@ -265,12 +265,19 @@ def check_run_size(caller: str, rows, batch: tuple, arrays: int, advice: str, ar
 
 # --- one meaning in every engine, values ---------------------------------------------------
 
+def _is_a(obj, module: str, name: str) -> bool:
+    """isinstance(obj, module.name) without importing the module: validation sits below the
+    rig, the robot and the controllers, which all import it (no import circle)."""
+    return any(c.__name__ == name and c.__module__ == module for c in type(obj).__mro__)
+
+
 def check_controller_period(controller, sample_rate: float) -> None:
     """A :class:`PID` runs once per board sample: its period ``dt`` must be the board's, in
     every engine (the generated loop steps it at the board's period, the NumPy reference
     with its own dt: another period would mean two different laws)."""
-    from .control import PID
-    if not isinstance(controller, PID):
+    # Duck-typed (a controller with a fixed period ``dt``): importing control here would
+    # close an import circle (control -> robot -> validation).
+    if not _is_a(controller, "fivebar.runtime.control", "PID"):
         return
     dt = controller.dt
     period = 1.0 / sample_rate
@@ -297,7 +304,6 @@ def finite_result(result, primary, detail: str) -> None:
     res = np.asarray(result)
     if np.isfinite(res).all():
         return
-    from .errors import NonFiniteError
     bad = ~np.isfinite(res)
     first = tuple(int(i) for i in np.argwhere(bad)[0]) if res.ndim else ()
     prim = np.asarray(primary, float)
@@ -426,8 +432,7 @@ def rig_arguments(batch, robot=None, q0=None, drive="thesis", engine="auto", enc
 def rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff=50.0) -> None:
     """run_on_rig(...)'s set-point (constant or one row per sample) and controller gains
     against the rig's batch, the controller's period against the board's, and the log's size."""
-    from .rig import Rig
-    if not isinstance(rig, Rig):
+    if not _is_a(rig, "fivebar.runtime.rig", "Rig"):
         raise ArgumentError("rig", f"rig must be a fivebar Rig, got {type(rig).__name__}")
     if not (hasattr(controller, "volts") and callable(controller.volts)):
         raise ArgumentError("controller", "controller must have a volts(setpoint, q[, qd]) method (PID, ModelBased "
@@ -458,8 +463,7 @@ def controller_arguments(what: str, robot=None, dt=_MISSING, mode=_MISSING, **na
     """A controller's constructor arguments: gains (``kp``, ``ki``, ``kd``) finite and >= 0
     with agreeing batch shapes; the period and drive constants positive and finite; a Robot."""
     if robot is not None:
-        from .robot import Robot
-        if not isinstance(robot, Robot):
+        if not _is_a(robot, "fivebar.runtime.robot", "Robot"):
             raise ArgumentError("robot", f"robot must be a fivebar Robot, got {type(robot).__name__}")
     if mode is not _MISSING:
         choice(mode, "mode", ("pd+g", "computed-torque"))

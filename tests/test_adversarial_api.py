@@ -309,6 +309,7 @@ ACCEPTED = {("Rig", "q0", None), ("Rig", "coulomb", 2.5), ("Rig", "coulomb", 1e3
             ("ideal_pid", "duration", 0), ("ideal_pid", "log_every", 1e300), ("ideal_pid", "dt", 2.5),
             ("run_on_rig", "duration", 0), ("run_on_rig", "velocity_cutoff", 2.5),
             ("run_on_rig", "velocity_cutoff", 1e300),
+            ("run_on_rig", "velocity_cutoff", None),  # None: the description's [control] velocity_cutoff
             ("Robot", "assembly", None), ("Robot", "working_mode", None), ("Robot", "assembly", -1)}
 
 

@@ -85,7 +85,7 @@ def board_joint_limits(robot):
     limits = getattr(robot.parameters, "joint_limits", None)
     if limits is not None:
         return limits
-    from ..quarc import ASSUMED_JOINT_LIMITS
+    from fivebar.contract import ASSUMED_JOINT_LIMITS
     return ASSUMED_JOINT_LIMITS
 
 

@@ -16,6 +16,8 @@ import weakref
 
 import numpy as np
 
+from fivebar.contract import ASSUMED_JOINT_LIMITS  # the board's stops when the description has none
+
 from ..errors import FivebarError
 from . import buffers as B
 from .board import INFINITE, LOCK, TIMINGS, WAKE, BoardState, Task, check_open
@@ -30,10 +32,6 @@ __all__ = ["HIL", "HILTakeoverWarning", "configure", "current_configuration", "A
 
 _CONFIG = {"robot": None, "rig": {}, "timing": "auto", "amplifier_enable": None, "board": None,
            "joint_limits": "description"}
-#: Joint ranges used when the description gives none (rad): each proximal link stays on the
-#: workspace side of the base line. An assumption from link interference -- the thesis
-#: prints no joint ranges (docs/hil.md).
-ASSUMED_JOINT_LIMITS = ((0.0, math.pi), (0.0, math.pi))
 _OPEN: dict = {}  # (type, identifier) -> BoardState
 #: The robots behind the cards: (type, identifier) -> [plant, encoder counters, wall time of close].
 #: A card closed and opened again finds its robot where it left it; ``configure`` sets up a new one.

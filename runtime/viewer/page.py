@@ -45,7 +45,7 @@ def _limits(robot):
     limits = robot.parameters.joint_limits
     if limits is not None:
         return [list(map(float, limits[0])), list(map(float, limits[1]))], "the description's [limits]"
-    from ..quarc import ASSUMED_JOINT_LIMITS
+    from fivebar.contract import ASSUMED_JOINT_LIMITS
     return [list(map(float, r)) for r in ASSUMED_JOINT_LIMITS], "the emulated board's stops (no [limits] in the description)"
 
 
@@ -65,7 +65,7 @@ def _run_data(run: Run) -> dict:
 
 def page_data(robot, runs) -> dict:
     """The page's data block (plain JSON) for ``robot`` and a list of :class:`Run`."""
-    from ..rig import STOP_MARGIN
+    from fivebar.contract import STOP_MARGIN
     P = robot.parameters
     limits, limits_source = _limits(robot)
     return {
