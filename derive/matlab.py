@@ -33,6 +33,7 @@ from sympy.printing.precedence import PRECEDENCE
 
 from .codegen import CompiledFunction
 from .kinematics import STATUS
+from .laws import LAWS, law_data
 
 __all__ = ["MatlabPrinter", "matlab_code", "matlab_function_data", "matlab_files", "EXTENSION"]
 
@@ -76,6 +77,9 @@ def _name(symbol) -> str:
         raise ValueError(f"symbol {symbol} prints as {text!r}, which is not a usable MATLAB variable name")
     return text
 
+
+#: The laws' symbols under the MATLAB functions' own names (pid_step.m: fixed-size 2x1 gains).
+MATLAB_NAMES = {"kp": "gp", "ki": "gi", "kd": "gd", "cutoff": "derivative_cutoff"}
 
 #: The status codes of the MATLAB files: the generated modules', and "nonfinite" for a
 #: non-finite input (the contract's code 4), which every MATLAB function checks itself
@@ -177,7 +181,8 @@ def matlab_files(compiled: list[CompiledFunction], variant: str, common: dict, r
            "gear_ratio": _num(params.gear_ratio), "sample_period": _num(1.0 / params.sample_rate),
            "derivative_cutoff": _num(params.derivative_cutoff), "rotor_inertia_reflected": _num(params.gear_ratio**2 * params.rotor_inertia)}
     files[f"matlab/{variant}_pid_step.m"] = render(
-        "matlab_pid_step.m.j2", rig=rig, **dict(data, title=f"{variant}_pid_step: discrete PID of eq 6.7"))
+        "matlab_pid_step.m.j2", rig=rig,
+        **dict(data, laws=[law_data(law, MATLAB_NAMES) for law in LAWS], title=f"{variant}_pid_step: discrete PID of eq 6.7"))
     if "reduced_terms" in fdata:
         files[f"matlab/{variant}_computed_torque.m"] = render(
             "matlab_computed_torque.m.j2", rig=rig, terms=fdata["reduced_terms"],

@@ -38,8 +38,6 @@ from .matlab import matlab_files
 from .outputs import write_or_check
 
 PREFIX = "fivebar"
-#: The laws' symbols under the MATLAB functions' own names (pid_step.m: fixed-size 2x1 gains).
-MATLAB_NAMES = {"kp": "gp", "ki": "gi", "kd": "gd", "cutoff": "derivative_cutoff"}
 
 
 def _progress(quiet: bool, start: float, text: str) -> None:
@@ -74,7 +72,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
         "run_status_codes": sorted(RUN_STATUS.items(), key=lambda kv: kv[1]),
         "n_params": len(PARAMETER_ORDER),
         "nonfinite": STATUS["nonfinite"],
-        "laws": [law_data(law, MATLAB_NAMES) for law in LAWS],
+        "laws": [law_data(law) for law in LAWS],
     }
     out: dict[str, str] = {}
     rows = []

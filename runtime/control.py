@@ -155,11 +155,16 @@ class ModelBased:
 
     def joint_torque(self, setpoint, q, qd) -> np.ndarray:
         e = np.asarray(setpoint, float) - q
+        # The laws (derive/laws.py), the same as the generated loop's.
         if self.mode == "pd+g":
-            return self.robot.reduced_gravity(q) + self.kp * e - self.kd * qd
+            return laws.pd_gravity(e, qd, self.kp, self.kd, self.robot.reduced_gravity(q))
         M, bias = self.robot.reduced_terms(q, qd)
-        M = M + self.reflected[..., :, None] * np.eye(2) if self.reflected.ndim else M + self.reflected * np.eye(2)
-        return np.einsum("...ij,...j->...i", M, self.kp * e - self.kd * qd) + bias
+        kp, kd = (np.broadcast_to(g, np.shape(e)) for g in (self.kp, self.kd))
+        refl = np.broadcast_to(self.reflected, np.shape(e))
+        tau = laws.computed_torque(e[..., 0], e[..., 1], qd[..., 0], qd[..., 1], kp[..., 0], kp[..., 1], kd[..., 0],
+                                   kd[..., 1], M[..., 0, 0], M[..., 0, 1], M[..., 1, 0], M[..., 1, 1], refl[..., 0],
+                                   refl[..., 1], bias[..., 0], bias[..., 1])
+        return np.stack(tau, axis=-1)
 
     def volts(self, setpoint, q, qd) -> np.ndarray:
         return np.clip(self.joint_torque(setpoint, q, qd) / self.N * self.ktt, -self.v_limit, self.v_limit)

@@ -39,6 +39,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fivebar.generated import laws
+
 from .engine import c_rig_engine
 from .errors import STATUS_ERRORS, NonFiniteError, SingularityError
 from .robot import Robot
@@ -251,11 +253,9 @@ class Rig:
     # --- physics ---------------------------------------------------------------------
 
     def _motor_torque_joint_side(self, qd):
-        if self.drive == "thesis":
-            return self.N * self.volts / self.ktt
-        v_amp = np.clip(self.amp_gain * self.volts, -self.amp_limit, self.amp_limit)
-        current = (v_amp - self.kt * self.N * qd) / self.R
-        return self.N * self.kt * current
+        # The drive law (derive/laws.py), the same as the generated loop's.
+        return laws.drive_torque(self.volts, qd, 1.0 if self.drive == "thesis" else 0.0, self.N, self.ktt,
+                                 self.amp_gain, self.amp_limit, self.kt, self.R)
 
     def _accel(self, q, qd, stuck):
         """q'' (..., 2) and what it was made of: (acc, M, drive, bias, ok).
@@ -271,7 +271,7 @@ class Rig:
             bias = terms[..., 4:]
             M = M + self.reflected[..., :, None] * np.eye(2)
             drive = self._motor_torque_joint_side(qd)
-            free_f = -self.viscous * qd - self.coulomb * np.sign(qd)
+            free_f = laws.friction_torque(qd, self.viscous, self.coulomb)
             rhs = drive + free_f - bias
             det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
             det = np.where(ok, det, 1.0)
@@ -316,8 +316,9 @@ class Rig:
         a2, _, _, _, ok2 = self._accel(q + h / 2 * v, v + h / 2 * a1, st)
         a3, _, _, _, ok3 = self._accel(q + h / 2 * (v + h / 2 * a1), v + h / 2 * a2, st)
         a4, _, _, _, ok4 = self._accel(q + h * (v + h / 2 * a2), v + h * a3, st)
-        q_new = q + h / 6 * (v + 2 * (v + h / 2 * a1) + 2 * (v + h / 2 * a2) + (v + h * a3))
-        v_new = v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        # The RK4 update (derive/laws.py), the same as the generated loop's.
+        q_new = laws.rk4_combine(q, v, v + h / 2 * a1, v + h / 2 * a2, v + h * a3, h)
+        v_new = laws.rk4_combine(v, a1, a2, a3, a4, h)
         ok = ok1 & ok2 & ok3 & ok4 & np.isfinite(q_new).all(axis=-1) & np.isfinite(v_new).all(axis=-1)
         # The stop: a run whose step met it goes back to where its last accepted step started
         # (one step clear of the stop, so that it can be driven off again), at rest.

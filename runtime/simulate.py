@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from fivebar.contract import STATUS
+from fivebar.generated import laws
 
 from .engine import c_loop_engine
 from .errors import STATUS_ERRORS, NonFiniteError
@@ -172,10 +173,12 @@ def integrate(robot, q0, qd0, dt: float, steps: int, torque, log_every: int = 1,
             G_now = model.gravity(q) if model.gravity_on else None
             if pending is not None and guard:
                 T0, W, Wabs, q_prev, G_prev, state_prev = pending
-                dV = 0.0 if G_now is None else 0.5 * np.einsum("...i,...i->...", G_prev + G_now, q - q_prev)
-                imbalance = np.abs(T_now + dV - T0 - W)
-                scale = ENERGY_ATOL + ENERGY_RTOL * (T0 + T_now + Wabs + np.abs(dV))
-                rejected = alive & (st1 == 0) & (imbalance > scale)
+                # The step guard (derive/laws.py), the same as the generated loop's.
+                G0, G1 = (np.zeros_like(q), np.zeros_like(q)) if G_now is None else (G_prev, G_now)
+                dq = q - q_prev
+                reject, imbalance, scale = laws.energy_guard(T0, T_now, W, Wabs, G0[..., 0], G0[..., 1], G1[..., 0],
+                                                             G1[..., 1], dq[..., 0], dq[..., 1], ENERGY_ATOL, ENERGY_RTOL)
+                rejected = alive & (st1 == 0) & (reject != 0.0)
                 if np.any(rejected):
                     sq, sv, sz = state_prev
                     q = np.where(rejected[..., None], sq, q)
@@ -201,9 +204,9 @@ def integrate(robot, q0, qd0, dt: float, steps: int, torque, log_every: int = 1,
             a4, zd4, _, st4, _, P4 = deriv(t + dt, q + dt * v3, qd + dt * a3, z + dt * zd3)
             v4 = qd + dt * a3
             st = np.where(st2 != 0, st2, np.where(st3 != 0, st3, st4))
-            q_new = q + dt / 6 * (qd + 2 * v2 + 2 * v3 + v4)
-            qd_new = qd + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
-            z_new = z + dt / 6 * (zd1 + 2 * zd2 + 2 * zd3 + zd4)
+            q_new = laws.rk4_combine(q, qd, v2, v3, v4, dt)
+            qd_new = laws.rk4_combine(qd, a1, a2, a3, a4, dt)
+            z_new = laws.rk4_combine(z, zd1, zd2, zd3, zd4, dt)
             st = np.where((st == 0) & ~(np.isfinite(q_new).all(-1) & np.isfinite(qd_new).all(-1)), 4, st)
             status, failed_at, alive, cause = _record(alive & (st != 0), st, k, q, t, status, failed_at, alive, cause)
             W = dt / 6 * (P1 + 2 * P2 + 2 * P3 + P4)

@@ -242,8 +242,8 @@ def test_pid_law_is_written_once():
         text = path.read_text()
         assert "laws.pid_step(" in text and "winding" not in text and "0.7 *" not in text, path
     loop = (generated / "physical_loop.c").read_text()
-    body = loop.split("static inline __attribute__((always_inline)) void fivebar_physical_pid_step(")[1]
-    assert loop.count("fivebar_physical_pid_step(") == 3  # the law, the scalar loop, the lanes
+    body = loop.split("static inline __attribute__((always_inline)) void fivebar_physical_law_pid_step(")[1]
+    assert loop.count("fivebar_physical_law_pid_step(") == 3  # the law, the scalar loop, the lanes
     assert "winding" not in loop and body.count("trial") >= 2
     matlab = (generated / "matlab" / "physical_pid_step.m").read_text()
     assert "integral_new = " in matlab
@@ -274,3 +274,20 @@ def test_filter_cutoffs_come_from_the_description(robot):
     assert np.array_equal(runs[1].q, explicit.q)
     with pytest.raises(ValueError, match="derivative_cutoff"):
         PID(*TABLE13_GAINS, dt=1e-3, derivative_cutoff=-1.0)
+
+
+def test_drive_and_friction_laws_by_hand(robot):
+    """The generated drive and friction laws against the datasheet relations worked by hand."""
+    from fivebar.generated import laws
+    P = robot.parameters
+    N, ktt, g, lim, kt, R = P.gear_ratio, P.torque_to_voltage, P.amplifier_gain, P.amplifier_limit, \
+        P.motor_torque_constant, P.motor_resistance
+    args = (N, ktt, g, lim, kt, R)
+    assert laws.drive_torque(2.0, 5.0, 1.0, *args) == pytest.approx(N * 2.0 / ktt)  # Table 9's relation, no back EMF
+    assert laws.drive_torque(2.0, 0.0, 0.0, *args) == pytest.approx(N * kt * g * 2.0 / R)  # stall: i = g v / R
+    # Saturated amplifier (3 x 10 V > 24 V) and the back EMF k_t N q' of the motor.
+    assert laws.drive_torque(10.0, 1.5, 0.0, *args) == pytest.approx(N * kt * (lim - kt * N * 1.5) / R)
+    volts = np.array([[1.0, -10.0], [0.0, 3.0]])
+    assert laws.drive_torque(volts, np.zeros(2), 0.0, *args).shape == (2, 2)
+    tau = laws.friction_torque(np.array([-0.2, 0.0, 0.3]), 0.5, 1.3)
+    assert tau == pytest.approx([0.1 + 1.3, 0.0, -0.15 - 1.3])
