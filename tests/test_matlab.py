@@ -352,10 +352,9 @@ def _render_demo(compiled):
     from fivebar.derive.kinematics import STATUS
     from fivebar.derive.laws import LAWS, law_data
     from fivebar.derive.matlab import matlab_files
-    from fivebar.derive.regenerate import MATLAB_NAMES
 
     params = load_description()
-    common = {"laws": [law_data(law, MATLAB_NAMES) for law in LAWS], "inputs_hash": "0" * 64, "inputs": [], "sympy_version": sp.__version__,
+    common = {"laws": [law_data(law) for law in LAWS], "inputs_hash": "0" * 64, "inputs": [], "sympy_version": sp.__version__,
               "parameter_names": list(PARAMETER_ORDER), "default_parameters": [repr(v) for v in params.vector()],
               "default_source": "robots/quanser_2dof.toml", "status_codes": sorted(STATUS.items(), key=lambda kv: kv[1]),
               "n_params": len(PARAMETER_ORDER)}
