@@ -45,8 +45,7 @@ from functools import lru_cache
 import sympy as sp
 
 from .dynamics import full_model
-from .extended import Hoist
-from .functions import ArrayInput, FunctionSpec, P, QT, QTD, ScalarInput, TAU
+from .functions import ArrayInput, FunctionSpec, P, QT, QTD, ScalarInput, TAU, hoist_parameter_constants
 from .kinematics import Guard, Stage, constraint_jacobian, loop_closure, tool_point
 from .reduction import TRIG, to_trig_symbols
 from .symbols import FULL, FULL_RATES, PARAMETERS, TORQUES
@@ -234,21 +233,9 @@ def _module(variant: str):
     """The functions with parameter-only subexpressions hoisted (as derive/functions.py does
     for the reduced model): every function takes the extended vector of this module."""
     specs = _plain_functions(variant)
-    hoist = Hoist()
-    for spec in specs:
-        spec.stages = [Stage(s.symbol, hoist(s.expr), None if s.guard is None else Guard(hoist(s.guard.ok), s.guard.status))
-                       for s in spec.stages]
-        spec.output = spec.output.applyfunc(hoist)
-    rename, constants = hoist.finish()
-    pk = ArrayInput("p", PARAMETERS + tuple(c.symbol for c in constants),
-                    "extended parameters pk = extended_parameters(p) of this module: the physical parameters in the "
-                    "order of PARAMETER_NAMES (SI), then the constants of EXTENDED_PARAMETER_NAMES")
-    for spec in specs:
-        spec.stages = [Stage(s.symbol, s.expr.xreplace(rename),
-                             None if s.guard is None else Guard(s.guard.ok.xreplace(rename), s.guard.status))
-                       for s in spec.stages]
-        spec.output = spec.output.xreplace(rename)
-        spec.inputs = [pk if a.name == "p" else a for a in spec.inputs]
+    constants = hoist_parameter_constants(
+        specs, "extended parameters pk = extended_parameters(p) of this module: the physical parameters in the "
+               "order of PARAMETER_NAMES (SI), then the constants of EXTENDED_PARAMETER_NAMES")
     return specs, constants
 
 

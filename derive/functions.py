@@ -92,22 +92,9 @@ def extended_parameters(variant: str = "physical") -> list[ExtendedParameter]:
 @lru_cache(maxsize=None)
 def _module(variant: str):
     specs = _plain_functions(variant)
-    hoist = Hoist()
-    for spec in specs:
-        spec.stages = [Stage(st.symbol, hoist(st.expr),
-                             None if st.guard is None else Guard(hoist(st.guard.ok), st.guard.status))
-                       for st in spec.stages]
-        spec.output = spec.output.applyfunc(hoist)
-    rename, constants = hoist.finish()
-    pk = ArrayInput("p", PARAMETERS + tuple(c.symbol for c in constants),
-                    "extended parameters pk = extended_parameters(p): the physical parameters in the order "
-                    "of PARAMETER_NAMES (SI: m, kg, kg*m^2, m/s^2), then the constants of EXTENDED_PARAMETER_NAMES")
-    for spec in specs:
-        spec.stages = [Stage(st.symbol, st.expr.xreplace(rename),
-                             None if st.guard is None else Guard(st.guard.ok.xreplace(rename), st.guard.status))
-                       for st in spec.stages]
-        spec.output = spec.output.xreplace(rename)
-        spec.inputs = [pk if a.name == "p" else a for a in spec.inputs]
+    constants = hoist_parameter_constants(
+        specs, "extended parameters pk = extended_parameters(p): the physical parameters in the order "
+               "of PARAMETER_NAMES (SI: m, kg, kg*m^2, m/s^2), then the constants of EXTENDED_PARAMETER_NAMES")
     return specs, constants
 
 
@@ -162,3 +149,25 @@ def _plain_functions(variant: str) -> list[FunctionSpec]:
                      [Q, QD, TAU, P], [ASSEMBLY, TOL], reduced, red.forward_dynamics, "2, rad/s^2"),
     ]
     return fns
+
+
+def hoist_parameter_constants(specs: list, pk_doc: str) -> list[ExtendedParameter]:
+    """Hoist the parameter-only subexpressions of ``specs`` (in place) into constants computed
+    once per robot: every function then takes the extended vector ``p`` (the physical
+    parameters, then the constants), documented as ``pk_doc``. Returns the constants. One
+    rule for the model, the identification and the full-coordinate modules."""
+    hoist = Hoist()
+    for spec in specs:
+        spec.stages = [Stage(st.symbol, hoist(st.expr),
+                             None if st.guard is None else Guard(hoist(st.guard.ok), st.guard.status))
+                       for st in spec.stages]
+        spec.output = spec.output.applyfunc(hoist)
+    rename, constants = hoist.finish()
+    pk = ArrayInput("p", PARAMETERS + tuple(c.symbol for c in constants), pk_doc)
+    for spec in specs:
+        spec.stages = [Stage(st.symbol, st.expr.xreplace(rename),
+                             None if st.guard is None else Guard(st.guard.ok.xreplace(rename), st.guard.status))
+                       for st in spec.stages]
+        spec.output = spec.output.xreplace(rename)
+        spec.inputs = [pk if a.name == "p" else a for a in spec.inputs]
+    return constants

@@ -53,7 +53,7 @@ from functools import lru_cache
 import sympy as sp
 
 from .dynamics import VARIANTS
-from .functions import ASSEMBLY, P, QD, Q, TOL, ArrayInput, FunctionSpec
+from .functions import ASSEMBLY, P, QD, Q, TOL, ArrayInput, FunctionSpec, hoist_parameter_constants
 from .kinematics import Stage, closure_point_stages
 from .reduction import TO_VECTORS, reduced_model, to_trig_symbols
 from .symbols import (CHAINS, FULL, FULL_RATES, I12, I13, I22, I23, a12, a12g, a13, a13g, a22, a22g, a23,
@@ -259,24 +259,9 @@ def _plain_specs(variant: str) -> tuple:
 
 def regressor_functions(variant: str = "physical"):
     """(specs with the extended parameter vector, hoisted constants): the regressor module."""
-    from .extended import Hoist
-    from .kinematics import Guard
     specs = [FunctionSpec(s.name, s.summary, list(s.inputs), list(s.scalars), list(s.stages), s.output, s.output_doc,
                           s.output_shape) for s in _plain_specs(variant)]
-    hoist = Hoist()
-    for spec in specs:
-        spec.stages = [Stage(st.symbol, hoist(st.expr), None if st.guard is None else Guard(hoist(st.guard.ok), st.guard.status))
-                       for st in spec.stages]
-        spec.output = spec.output.applyfunc(hoist)
-    rename, constants = hoist.finish()
-    from .symbols import PARAMETERS
-    pk = ArrayInput("p", PARAMETERS + tuple(c.symbol for c in constants),
-                    "extended parameters pk = extended_parameters(p) of this module: the physical parameters in "
-                    "the order of PARAMETER_NAMES, then the constants of EXTENDED_PARAMETER_NAMES")
-    for spec in specs:
-        spec.stages = [Stage(st.symbol, st.expr.xreplace(rename),
-                             None if st.guard is None else Guard(st.guard.ok.xreplace(rename), st.guard.status))
-                       for st in spec.stages]
-        spec.output = spec.output.xreplace(rename)
-        spec.inputs = [pk if a.name == "p" else a for a in spec.inputs]
+    constants = hoist_parameter_constants(
+        specs, "extended parameters pk = extended_parameters(p) of this module: the physical parameters in "
+               "the order of PARAMETER_NAMES, then the constants of EXTENDED_PARAMETER_NAMES")
     return specs, constants
