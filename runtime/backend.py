@@ -224,8 +224,12 @@ def compile_library(model: str, required: bool = True) -> Path:
     if os.environ.get("FIVEBAR_SKIP_HASH_CHECK") != "1":
         for src in library_sources(model):
             verify_generated(src.name, current_hash=_current_hash())
-    compiler = find_compiler()
     flags = build_flags()
+    from .prebuilt import find_library
+    prebuilt = find_library(model, flags)  # built when the package was installed (setup.py)
+    if prebuilt is not None:
+        return prebuilt
+    compiler = find_compiler()
     key = _build_key(model, compiler, flags)
     root = _usable_cache(required)
     target = root / f"{model}-{key[:24]}.so"
@@ -237,7 +241,7 @@ def compile_library(model: str, required: bool = True) -> Path:
     os.close(fd)
     cmd = [compiler, *flags, "-I", str(src.parent), "-o", tmp, str(src), "-lm"]
     start = _progress(f"compiling the C backend ({model}) once into {root} (about {COMPILE_SECONDS_HINT}; "
-                      "later runs load it from there)...")
+                      "later runs load it from there; `pip install .` with a compiler prebuilds it)...")
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
@@ -289,6 +293,16 @@ class CBackend:
             self._ffi, self._clib = ffi, ffi.dlopen(str(self.library_path))
             self._cdecls = "\n".join(decls)
         self._api = None  # the API-mode extension, built on the first single call
+        self._fastcall = None  # the METH_FASTCALL extension (runtime/single_call.py), on first use
+
+    def fastcall(self, name: str):
+        """The single-state C entry point of ``name`` (fn(*arrays, *scalars) -> array or None,
+        see :mod:`fivebar.runtime.single_call`), or None when the extension cannot be had."""
+        if self._fastcall is None:
+            from .robot import ANGLE_HINT_LIMIT
+            from .single_call import extension
+            self._fastcall = extension(self, ANGLE_HINT_LIMIT) or False
+        return getattr(self._fastcall, name, None) if self._fastcall else None
 
     def function(self, name: str):
         if name not in self._functions:

@@ -97,6 +97,25 @@ def _plain_vector(value, size: int, limit: float = _FLOAT_MAX):
     return value
 
 
+#: The methods with a single-state C entry point (runtime/single_call.py), by model function.
+_FASTCALL = ("forward_dynamics", "tool_position", "reduced_inertia")
+
+
+class _PendingFastcall:
+    """A robot's single-state C entry point before its first use: it loads (or builds, once)
+    the extension, puts the function -- or None -- in its place on the robot, and calls it."""
+
+    __slots__ = ("robot", "name")
+
+    def __init__(self, robot, name):
+        self.robot, self.name = robot, name
+
+    def __call__(self, *args):
+        fn = self.robot._backend.fastcall(self.name) if hasattr(self.robot._backend, "fastcall") else None
+        setattr(self.robot, f"_fc_{self.name}", fn)
+        return None if fn is None else fn(*args)
+
+
 def _sign(value, name: str) -> int:
     return validation.sign(value, name)
 
@@ -140,6 +159,8 @@ class Robot:
             raise InputError(f"working_mode must be a pair of signs (+1 or -1), got {working_mode!r}")
         self.working_mode = (_sign(wm[0], "working_mode[0]"), _sign(wm[1], "working_mode[1]"))
         self.singular_tol = float(singular_tol)
+        for name in _FASTCALL:  # None: the NumPy backend has no C entry point
+            setattr(self, f"_fc_{name}", _PendingFastcall(self, name) if self._backend.name == "c" else None)
 
     # --- construction -----------------------------------------------------------------
 
@@ -266,6 +287,11 @@ class Robot:
         With ``masked``, states outside the workspace are masked instead of raising.
         """
         if not masked:
+            fc = self._fc_tool_position
+            if fc is not None:
+                out = fc(q, self._p, self.assembly)
+                if out is not None:
+                    return out
             out = self._single("tool_position", (q,), (2,), (float(self.assembly),))
             if out is not None:
                 return np.array(out)
@@ -359,6 +385,11 @@ class Robot:
 
     def reduced_inertia(self, q) -> np.ndarray:
         """(..., 2) active angles -> (..., 2, 2) reduced inertia M (kg m^2), eq 5.69."""
+        fc = self._fc_reduced_inertia
+        if fc is not None:
+            out = fc(q, self._p, self.assembly, self.singular_tol)
+            if out is not None:
+                return out
         out = self._single("reduced_inertia", (q,), (2,), self._reduced_scalars())
         if out is not None:
             return np.array(out).reshape(2, 2)
@@ -385,6 +416,12 @@ class Robot:
 
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
         """(..., 2) q (rad), qd (rad/s), tau (N m) -> (..., 2) q'' (rad/s^2), eq 5.72 plus gravity."""
+        # One plain state: the C entry point (None for anything else, then the validating path).
+        fc = self._fc_forward_dynamics
+        if fc is not None:
+            out = fc(q, qd, tau, self._p, self.assembly, self.singular_tol)
+            if out is not None:
+                return out
         out = self._single("forward_dynamics", (q, qd, tau), (2, 2, 2), self._reduced_scalars())
         if out is not None:
             return np.array(out)
