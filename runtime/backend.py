@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import BackendError, CompilerNotFoundError, InputError, ModelNotAvailableError, StaleGeneratedCodeError
+from .threads import run_groups
 from .provenance import FIX_CHECKOUT, FIX_INSTALLED, inputs_hash, verify_generated
 
 __all__ = ["load_backend", "NumpyBackend", "CBackend", "cache_dir", "BACKENDS"]
@@ -45,9 +46,16 @@ _SCALAR_FLAGS = ("-std=c99", "-O2", "-fno-tree-vectorize", "-DFIVEBAR_LANES=1", 
                  "-Werror", "-pedantic")
 
 
+#: FIVEBAR_FMA=1 adds this: fused multiply-adds where the compiler sees a*b+c (-std=c99 alone
+#: keeps contraction off). Shorter dependency chains, results no longer bit-equal to the
+#: unfused build (README, Performance: by how much).
+_FMA_FLAGS = ("-ffp-contract=fast",)
+
+
 def build_flags() -> tuple:
     """The compiler flags of this process's builds (part of the cache key)."""
-    return _SCALAR_FLAGS if os.environ.get("FIVEBAR_SCALAR_BUILD") == "1" else _C_FLAGS
+    flags = _SCALAR_FLAGS if os.environ.get("FIVEBAR_SCALAR_BUILD") == "1" else _C_FLAGS
+    return flags + _FMA_FLAGS if os.environ.get("FIVEBAR_FMA") == "1" else flags
 
 
 def _cpu_identity() -> str:
@@ -364,6 +372,7 @@ class CBackend:
         n_arrays = len(arrays)
         sizes = [size for _, size in arrays]
         is_param = [n == "p" for n, _ in arrays]
+        out_size = int(np.prod(out_shape))
 
         def call(*args):
             if len(args) != n_arrays + len(scalars):
@@ -384,7 +393,17 @@ class CBackend:
                 addrs.append(a.ctypes.data)
             out = np.empty(shape + out_shape)
             status = np.empty(shape, dtype=np.intc)
-            cfn(count, *addrs, *args[n_arrays:], out.ctypes.data, status.ctypes.data)
+            o_addr, s_addr = out.ctypes.data, status.ctypes.data
+            scal = args[n_arrays:]
+            if count < THREADED_MIN_STATES:
+                cfn(count, *addrs, *scal, o_addr, s_addr)
+                return out, status
+
+            def group(start, stop):  # a lane-aligned slice of the batch (ctypes releases the GIL)
+                cfn(stop - start, *(a if p else a + 8 * start * n for a, p, n in zip(addrs, is_param, sizes)), *scal,
+                    o_addr + 8 * start * out_size, s_addr + status.itemsize * start)
+
+            run_groups(group, count, min_per_thread=THREADED_MIN_STATES // 2)
             return out, status
 
         call.__name__ = name
@@ -392,6 +411,10 @@ class CBackend:
 
 
 _C_BACKENDS: dict = {}
+
+#: Batches of at least this many states are split over threads (runtime/threads.py): below
+#: it, handing groups to the pool costs more than the second core gives.
+THREADED_MIN_STATES = 8192
 
 
 def _api_module(backend: "CBackend"):

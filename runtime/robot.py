@@ -43,12 +43,17 @@ _ANGLE_INPUTS = frozenset({"q", "qt"})
 ANGLE_HINT_LIMIT = 4.0 * math.pi
 
 
-def _states(value, size: int, name: str, what: str) -> np.ndarray:
+def _states(value, size: int, name: str, what: str, finite: bool = True) -> np.ndarray:
     """``value`` as a float64 array of shape (..., size), or a typed error: ArgumentError (an
     InputError: not real numbers, masked, wrong shape), NonFiniteError (a NaN or an infinity:
     the first offending state and its batch index). Angles beyond two turns draw a UnitWarning
-    (degrees given?)."""
+    (degrees given?). ``finite=False`` leaves the NaN/infinity check to the caller (the C
+    kernels, which report it as status 4)."""
     arr = validation.real_array(value, name, what, size, finite=False)
+    if not finite:
+        if name in _ANGLE_INPUTS and arr.size and np.abs(arr).max() > ANGLE_HINT_LIMIT:
+            _angle_hint(arr, name)
+        return arr
     finite = np.isfinite(arr)
     if not finite.all():
         bad = tuple(int(i) for i in np.argwhere(~finite)[0])
@@ -425,9 +430,23 @@ class Robot:
         out = self._single("forward_dynamics", (q, qd, tau), (2, 2, 2), self._reduced_scalars())
         if out is not None:
             return np.array(out)
-        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
-        qd = _states(qd, 2, "qd", "active rates [dpsi11, dpsi21] in rad/s")
-        tau = _states(tau, 2, "tau", "active joint torques [tau11, tau21] in N m")
+        specs = (("q", "active angles [psi11, psi21] in rad"), ("qd", "active rates [dpsi11, dpsi21] in rad/s"),
+                 ("tau", "active joint torques [tau11, tau21] in N m"))
+        if self._backend.name == "c":
+            # The C kernels report a non-finite input or result as status 4 themselves: no
+            # isfinite passes before the call; on a failure, the inputs are checked as the
+            # NumPy path checks them, so the error is the same one.
+            values = (q, qd, tau)
+            arrays = tuple(_states(v, 2, n, w, finite=False) for v, (n, w) in zip(values, specs))
+            if len(set(a.shape for a in arrays)) > 1:
+                validation.agree_states(self._backend.module.ARRAY_INPUTS["forward_dynamics"], arrays)
+            out, status = self._backend.function("forward_dynamics")(*arrays, self._p, *self._reduced_scalars())
+            if not status.any():
+                return out
+            for a, (n, w) in zip(arrays, specs):
+                _states(a, 2, n, w)
+            return self._checked(out, status, arrays[0])
+        q, qd, tau = (_states(v, 2, n, w) for v, (n, w) in zip((q, qd, tau), specs))
         return self._call("forward_dynamics", (q, qd, tau), self._reduced_scalars(), q)
 
     def linearize(self, q, **options):

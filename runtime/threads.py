@@ -1,0 +1,66 @@
+"""Batches over both cores: lane-aligned groups of states (or runs) on a small thread pool.
+
+The compiled kernels and loops are called through ctypes, which releases the GIL, so groups
+of a batch run truly in parallel. Groups start at multiples of :data:`LANE_ALIGN` (the
+library's lane width, FIVEBAR_LANES = 8, or a multiple of it), so every state is computed
+by the same lane code in the same lane position whatever the thread count: the results are
+identical, bit for bit, for 1, 2 or 16 threads (tests/test_threads.py).
+
+The count: ``FIVEBAR_THREADS`` (an integer >= 1) pins it; else the cores this process may
+run on. Batches below ``min_per_thread`` items per thread run on the calling thread.
+"""
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+from .errors import InputError
+
+__all__ = ["thread_count", "lane_groups", "run_groups", "LANE_ALIGN"]
+
+#: Group boundaries fall on multiples of this (FIVEBAR_LANES of the generated loop is 8).
+LANE_ALIGN = 8
+
+_pools: dict[int, ThreadPoolExecutor] = {}
+
+
+def thread_count(threads=None) -> int:
+    """``threads`` when given, else $FIVEBAR_THREADS, else the usable cores (>= 1)."""
+    value = threads if threads is not None else os.environ.get("FIVEBAR_THREADS")
+    if value is None or value == "":
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except (AttributeError, OSError):
+            return max(1, os.cpu_count() or 1)
+    try:
+        n = int(value)
+    except (TypeError, ValueError):
+        n = 0
+    if isinstance(value, bool) or n < 1 or (isinstance(value, float) and value != n):
+        raise InputError(f"threads (or FIVEBAR_THREADS) must be an integer >= 1, got {value!r}")
+    return n
+
+
+def lane_groups(count: int, threads: int, min_per_thread: int) -> list[tuple[int, int]]:
+    """[(start, stop)] covering range(count): at most ``threads`` groups of at least
+    ``min_per_thread`` items, every start a multiple of LANE_ALIGN."""
+    groups = max(1, min(threads, count // max(1, min_per_thread)))
+    if groups == 1:
+        return [(0, count)]
+    lanes = -(-count // LANE_ALIGN)
+    per = -(-lanes // groups) * LANE_ALIGN
+    return [(s, min(s + per, count)) for s in range(0, count, per)]
+
+
+def run_groups(fn, count: int, threads=None, min_per_thread: int = 4096) -> list:
+    """``[fn(start, stop) for each group]``, the groups on the pool (the first on this thread)."""
+    groups = lane_groups(count, thread_count(threads), min_per_thread)
+    if len(groups) == 1:
+        return [fn(0, count)]
+    n = len(groups)
+    pool = _pools.get(n)
+    if pool is None:
+        pool = _pools[n] = ThreadPoolExecutor(max_workers=n - 1, thread_name_prefix="fivebar")
+    futures = [pool.submit(fn, s, e) for s, e in groups[1:]]
+    first = fn(*groups[0])
+    return [first] + [f.result() for f in futures]

@@ -1,0 +1,49 @@
+"""Batches split over threads (runtime/threads.py): lane-aligned groups, identical results
+whatever the thread count, a pinned count by FIVEBAR_THREADS."""
+import numpy as np
+import pytest
+
+from fivebar.runtime import InputError
+from fivebar.runtime import backend as bk
+from fivebar.runtime.threads import LANE_ALIGN, lane_groups, thread_count
+
+
+@pytest.mark.parametrize("count", [1, 7, 8, 9, 1000, 8193, 100_001])
+@pytest.mark.parametrize("threads", [1, 2, 3, 16])
+def test_groups_cover_the_batch_once_on_lane_boundaries(count, threads):
+    groups = lane_groups(count, threads, min_per_thread=64)
+    assert groups[0][0] == 0 and groups[-1][1] == count
+    assert all(a[1] == b[0] for a, b in zip(groups, groups[1:]))
+    assert all(s % LANE_ALIGN == 0 and e > s for s, e in groups)
+    assert len(groups) <= threads and (len(groups) == 1 or all(e - s >= 8 for s, e in groups))
+
+
+def test_batch_results_are_identical_whatever_the_thread_count(robot, rng, monkeypatch):
+    n = 2 * bk.THREADED_MIN_STATES + 13  # threaded, with a short last lane group
+    pts = np.column_stack([rng.uniform(0.0, 0.08, n), rng.uniform(0.12, 0.2, n)])
+    q = robot.inverse_kinematics(pts)
+    qd, tau = rng.normal(size=q.shape), 0.01 * rng.normal(size=q.shape)
+    results = {}
+    for threads in ("1", "2", "3"):
+        monkeypatch.setenv("FIVEBAR_THREADS", threads)
+        results[threads] = robot.forward_dynamics(q, qd, tau)
+    assert results["1"].tobytes() == results["2"].tobytes() == results["3"].tobytes()
+    # a failed state in the second group is still reported as the first failure
+    bad = q.copy()
+    bad[n - 5] = np.radians([180.0, 0.0])
+    monkeypatch.setenv("FIVEBAR_THREADS", "2")
+    from fivebar.runtime import ClosureError
+    with pytest.raises(ClosureError) as err:
+        robot.forward_dynamics(bad, qd, tau)
+    assert str(n - 5) in str(err.value)
+
+
+def test_thread_count_setting(monkeypatch):
+    monkeypatch.setenv("FIVEBAR_THREADS", "3")
+    assert thread_count() == 3 and thread_count(1) == 1
+    monkeypatch.delenv("FIVEBAR_THREADS")
+    assert thread_count() >= 1
+    for wrong in ("0", "two", "-1", "1.5"):
+        monkeypatch.setenv("FIVEBAR_THREADS", wrong)
+        with pytest.raises(InputError, match="FIVEBAR_THREADS"):
+            thread_count()
