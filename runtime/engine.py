@@ -19,6 +19,7 @@ from fivebar.generated import laws
 from fivebar.generated import loop_abi as ABI
 
 from .control import PID, ModelBased
+from .threads import LANE_ALIGN, run_groups, thread_count
 from .errors import STATUS_ERRORS, BackendError, ConfigurationError, NonFiniteError
 from .runs import ENERGY_ATOL, ENERGY_RTOL, SimulationError, StepRejectedError, Trajectory, log_steps, single_run_log
 
@@ -160,6 +161,9 @@ class CRigEngine:
     #: Batches of PID runs go through the lanes (vectorised across runs); False forces the
     #: scalar loop (the tests compare the two).
     lanes = True
+    #: Threads for a batch of runs (lane-aligned groups of runs, runtime/threads.py): None is
+    #: FIVEBAR_THREADS, else the cores; the results are the same bits for any count.
+    threads = None
 
     def __init__(self, rig, loop: LoopEngine):
         self.rig = rig
@@ -312,7 +316,11 @@ class CRigEngine:
                              velocity_alpha=float(velocity_alpha))
         record = ABI.RunLog(n=int(n), n_sp=int(n_sp), sp=_ptr(sp), q_log=_ptr(q_log), qd_log=_ptr(qd_log),
                             u_log=_ptr(u_log), status=_ptr(status), failed_at=_ptr(failed_at))
-        fn(B, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(ctl), ctypes.byref(record))
+        if fn is self.loop._rig_run_lanes and B >= 2 * LANE_ALIGN and thread_count(self.threads) > 1:
+            _run_lane_groups(fn, B, cfg, st, ctl, record, (kp, ki, kd, refl), sp, (q_log, qd_log, u_log), status, failed_at,
+                             int(n), self.threads)
+        else:
+            fn(B, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(ctl), ctypes.byref(record))
         self._store(st)
         rig.volts = st["volts"].reshape(shape)
         rig.t += n * dt
@@ -329,6 +337,34 @@ class CRigEngine:
                 traj = Trajectory(t[: k + 1], traj.q[: k + 1], traj.qd[: k + 1], traj.u[: k + 1])
             raise SimulationError(traj, cause, status.reshape(rig.batch), failed_at.reshape(rig.batch))
         return traj
+
+
+def _copy_struct(struct):
+    """A copy of a ctypes struct, every field of the one field list carried over."""
+    copy = type(struct)()
+    ctypes.memmove(ctypes.addressof(copy), ctypes.addressof(struct), ctypes.sizeof(struct))
+    return copy
+
+
+def _run_lane_groups(fn, B, cfg, st, ctl, record, gains, sp, logs, status, failed_at, n, threads):
+    """rig_run_lanes over lane-aligned groups of the B runs, one group per thread (ctypes
+    releases the GIL). The per-run arrays are passed at their group's offset; the set-points
+    and the logs (time-major: (n_sp | n + 1, B, 2)) are per group and copied in / out."""
+    kp, ki, kd, refl = gains
+
+    def group(s, e):
+        g_sp = np.ascontiguousarray(sp[:, s:e])
+        g_logs = [np.empty((n + 1, e - s, 2)) for _ in logs]
+        io = ABI.RigIo(*(st[k][s:e].ctypes.data for k in ABI.FIELD_ORDER["rig_io"]))
+        c, rec = _copy_struct(ctl), _copy_struct(record)
+        c.kp, c.ki, c.kd, c.ctrl_reflected = (a[s:e].ctypes.data for a in (kp, ki, kd, refl))
+        rec.sp, rec.q_log, rec.qd_log, rec.u_log = (_ptr(a) for a in (g_sp, *g_logs))
+        rec.status, rec.failed_at = status[s:e].ctypes.data, failed_at[s:e].ctypes.data
+        fn(e - s, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(c), ctypes.byref(rec))
+        for full, part in zip(logs, g_logs):
+            full[:, s:e] = part
+
+    run_groups(group, B, threads, min_per_thread=LANE_ALIGN)
 
 
 _LOOPS: dict = {}

@@ -288,7 +288,7 @@ def extension(backend, angle_limit: float):
     module_name = f"_fivebar_fc_{model}_{key[:16]}"
     suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
     try:
-        root = Path(backend.library_path).parent
+        root = bk._usable_cache(False)  # (the library may be a prebuilt one in a read-only package)
         target = root / f"{module_name}{suffix}"
         sidecar = target.with_suffix(".json")
         if not (target.exists() and bk._verified(target, sidecar, key)):

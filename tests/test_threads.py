@@ -47,3 +47,19 @@ def test_thread_count_setting(monkeypatch):
         monkeypatch.setenv("FIVEBAR_THREADS", wrong)
         with pytest.raises(InputError, match="FIVEBAR_THREADS"):
             thread_count()
+
+
+def test_rig_batch_is_identical_whatever_the_thread_count(robot, monkeypatch):
+    """A batch of 20 PID runs on the rig (lanes) in groups of runs on 1, 2 and 3 threads."""
+    from fivebar.runtime.control import PID
+    from fivebar.runtime.experiment import run_on_rig
+    from fivebar.runtime.rig import Rig
+    from fivebar.runtime.tuning import TABLE13_GAINS
+    sps = np.radians([[90, 90], [120, 60], [145, 35], [148, 32], [100, 80]])
+    got = {}
+    for threads in ("1", "2", "3"):
+        monkeypatch.setenv("FIVEBAR_THREADS", threads)
+        rig = Rig(robot, batch=(20,), substeps=10)
+        traj = run_on_rig(rig, PID(*(np.asarray(g, float) for g in TABLE13_GAINS), dt=1e-3), np.tile(sps, (4, 1)), 0.2)
+        got[threads] = b"".join(a.tobytes() for a in (traj.q, traj.qd, traj.u, rig.q, rig.qd, rig.stuck, rig.volts))
+    assert got["1"] == got["2"] == got["3"]
