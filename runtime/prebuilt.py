@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import sys
 import time
 from functools import lru_cache
@@ -26,14 +27,20 @@ MANIFEST = "MANIFEST.json"
 
 
 def prebuilt_dir() -> Path:
-    """The installed package's folder of prebuilt artefacts (it may not exist)."""
-    return Path(__file__).resolve().parent / "_prebuilt"
+    """The installed package's folder of prebuilt artefacts (it may not exist);
+    $FIVEBAR_PREBUILT_DIR points elsewhere (the cold-start benchmark, the tests)."""
+    root = os.environ.get("FIVEBAR_PREBUILT_DIR")
+    return Path(root) if root else Path(__file__).resolve().parent / "_prebuilt"
 
 
-@lru_cache(maxsize=1)
 def _entries() -> tuple:
+    return _read_entries(str(prebuilt_dir()))
+
+
+@lru_cache(maxsize=4)
+def _read_entries(root: str) -> tuple:
     try:
-        data = json.loads((prebuilt_dir() / MANIFEST).read_text(encoding="utf-8"))
+        data = json.loads((Path(root) / MANIFEST).read_text(encoding="utf-8"))
         return tuple(data.get("artefacts", ()))
     except (OSError, ValueError, AttributeError):
         return ()
@@ -88,9 +95,10 @@ def _say(text: str) -> None:
     print(f"fivebar prebuild: {text}", file=sys.stderr, flush=True)
 
 
-def build_all(dest: Path) -> dict:
-    """Compile every generated variant's library and single-call extension into ``dest``;
-    write ``dest/MANIFEST.json``. A variant that fails is left to the run-time cache (said)."""
+def build_all(dest: Path, models=None) -> dict:
+    """Compile every generated variant's (or ``models``') library and single-call extension
+    into ``dest``; write ``dest/MANIFEST.json``. A variant that fails is left to the run-time
+    cache (said)."""
     import subprocess
     import sysconfig
 
@@ -102,9 +110,9 @@ def build_all(dest: Path) -> dict:
     compiler = bk.find_compiler()
     flags = bk._C_FLAGS
     artefacts, seconds = [], {}
-    models = sorted(p.name[: -len("_loop.c")] for p in bk.library_sources("physical")[0].parent.glob("*_loop.c")
+    found = sorted(p.name[: -len("_loop.c")] for p in bk.library_sources("physical")[0].parent.glob("*_loop.c")
                     if not p.name.endswith("_fullcoord_loop.c"))
-    for model in models:
+    for model in (found if models is None else [m for m in found if m in models]):
         start = time.perf_counter()
         src = bk.library_sources(model)[0]
         lib = dest / f"{model}.so"

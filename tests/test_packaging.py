@@ -95,3 +95,74 @@ def test_ci_runs_the_wheel_check_and_the_readme_test_command():
     assert ".ci/wheel-check" in (ROOT / "Makefile").read_text()
     assert os.access(ROOT / ".ci" / "wheel-check", os.X_OK)
     assert "make test" in (ROOT / "README.md").read_text(encoding="utf-8")
+
+
+# --- the C side built at install (setup.py's build step, runtime/prebuilt.py) ---------------
+
+_FIRST_USE = """
+import sys
+from fivebar.runtime import Robot
+try:
+    robot = Robot.default(backend="c")
+except Exception as exc:
+    print("ERROR", type(exc).__name__); sys.exit(0)
+out = robot.forward_dynamics(robot.parameters.calibration_pose, [0.0, 0.0], [0.01, 0.0])
+print(robot._backend.library_path)
+print(type(robot._fc_forward_dynamics).__name__)
+"""
+
+
+def _first_use(prebuilt, cache, extra=None):
+    """A fresh interpreter's first C use with no compiler on PATH and an empty cache."""
+    import sys
+    env = dict(os.environ, FIVEBAR_PREBUILT_DIR=str(prebuilt), FIVEBAR_CACHE_DIR=str(cache), CC="",
+               PATH=str(Path(sys.executable).parent), **(extra or {}))
+    env.pop("FIVEBAR_QUIET", None)
+    return subprocess.run([sys.executable, "-c", _FIRST_USE], env=env, capture_output=True, text=True, timeout=120)
+
+
+def test_prebuilt_artefacts_serve_a_first_use_without_a_compiler(tmp_path):
+    """What `pip install .` builds: the first use loads it (no compile, no compiler needed);
+    a damaged artefact is refused like a damaged cache entry."""
+    from fivebar.runtime import prebuilt
+    dest = tmp_path / "prebuilt"
+    manifest = prebuilt.build_all(dest, models=["physical"])
+    kinds = sorted(e["kind"] for e in manifest["artefacts"])
+    assert kinds == ["extension", "library"], manifest
+    proc = _first_use(dest, tmp_path / "cache")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.split()
+    assert lines[0] == str(dest / "physical.so"), proc.stdout + proc.stderr
+    assert lines[1] == "builtin_function_or_method"  # the single-call entry point, prebuilt too
+    assert "compil" not in proc.stderr and "building" not in proc.stderr, proc.stderr
+    # The same file with one byte changed: refused (and with no compiler, the typed error).
+    lib = dest / "physical.so"
+    data = bytearray(lib.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    lib.write_bytes(bytes(data))
+    proc = _first_use(dest, tmp_path / "cache2")
+    assert proc.stdout.split()[:2] == ["ERROR", "CompilerNotFoundError"], proc.stdout + proc.stderr
+
+
+def test_prebuilt_artefacts_of_other_flags_are_not_used(tmp_path):
+    """A manifest entry built with other flags (or for another CPU) does not match this process."""
+    import json
+    from fivebar.runtime import prebuilt
+    dest = tmp_path / "prebuilt"
+    dest.mkdir()
+    (dest / "physical.so").write_bytes(b"not a library")
+    entry = {"kind": "library", "model": "physical", "file": "physical.so", "compiler": "/usr/bin/cc",
+             "flags": ["-O0"], "key": "0" * 64, "sha256": prebuilt._sha256(dest / "physical.so")}
+    (dest / prebuilt.MANIFEST).write_text(json.dumps({"artefacts": [entry]}))
+    os.environ["FIVEBAR_PREBUILT_DIR"] = str(dest)
+    try:
+        from fivebar.runtime.backend import build_flags
+        assert prebuilt.find_library("physical", ["-O0"]) is None  # key mismatch
+        assert prebuilt.find_library("physical", build_flags()) is None  # flags mismatch
+    finally:
+        del os.environ["FIVEBAR_PREBUILT_DIR"]
+
+
+def test_setup_builds_the_c_side_in_its_build_step():
+    setup = _setup_module()
+    assert issubclass(setup.BuildWithPrebuiltC, __import__("setuptools.command.build_py").command.build_py.build_py)
