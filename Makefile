@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 INSTALL_MINUTES := 1-3
 
-.PHONY: identification-record bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc singularity-doc check-singularity-doc test wheel-check bench bench-check docs check-docs first-run demo clean
+.PHONY: perf-record perf-doc check-perf-doc identification-record bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc singularity-doc check-singularity-doc test wheel-check bench bench-check docs check-docs first-run demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig and a drawing (writes $(OUT))"
@@ -26,6 +26,9 @@ help:
 	@echo "make first-run        time a fresh clone's make demo (twice) and make test into bench/first_run.json (tens of minutes)"
 	@echo "make bench            benchmarks; figures written to out/bench/results.json (bench/results.json is the committed record); reports missed targets, exits 0"
 	@echo "make bench-check      the benchmarks, failing when a target is missed"
+	@echo "make perf-record      issue 21's figures (single call, threads, cold start) into bench/perf.json and README"
+	@echo "make perf-doc         re-render README's performance table from bench/perf.json"
+	@echo "make check-perf-doc   fail when README's performance table differs from bench/perf.json"
 	@echo "make clean            remove .venv and out/"
 	@echo "make help             this list"
 	@echo "the command line: $(VENV)/bin/fivebar --help (or '. $(VENV)/bin/activate', then fivebar)"
@@ -95,6 +98,18 @@ check-docs: $(STAMP)
 # A fresh clone's make demo (twice) and make test, timed (bench/first_run.json; tens of minutes).
 first-run:
 	$(PYTHON) bench/first_run.py --out bench/first_run.json
+
+# Issue 21's figures against their alternatives in one process (bench/perf.py) into the committed
+# record bench/perf.json, and README's table rendered from it (check-perf-doc: CI's comparison).
+perf-record: $(STAMP)
+	nice -n 10 $(VPY) bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_fma perf_cold_start --out bench/perf.json
+	$(VPY) bench/perf_table.py
+
+perf-doc: $(STAMP)
+	$(VPY) bench/perf_table.py
+
+check-perf-doc: $(STAMP)
+	$(VPY) bench/perf_table.py --check
 
 bench-check: $(STAMP)
 	@mkdir -p out/bench

@@ -305,6 +305,41 @@ def crossing():
     return bench_crossing()
 
 
+@benchmark
+def perf_single_call():
+    """The single-call C entry point against the cffi path it replaced, same process (bench/perf.py) [<= 1 us]."""
+    from perf import single_call as measure
+    return measure()
+
+
+@benchmark
+def perf_batch():
+    """Robot.forward_dynamics on 10^5 states: kernel, 1 thread, default threads (bench/perf.py) [<= 12 ns/state]."""
+    from perf import batch as measure
+    return measure()
+
+
+@benchmark
+def perf_rig_threads():
+    """Batch of 64 thesis loops, per-run real-time factor on 1 and the default threads (bench/perf.py) [>= 2000x, 600x]."""
+    from perf import rig_threads as measure
+    return measure()
+
+
+@benchmark
+def perf_fma():
+    """The batch kernel with FMA contraction (FIVEBAR_FMA=1) against the default build, one process (bench/perf.py)."""
+    from perf import fma as measure
+    return measure()
+
+
+@benchmark
+def perf_cold_start():
+    """First use in a fresh interpreter: compiling, prebuilt at install, warm (bench/perf.py)."""
+    from perf import cold_start as measure
+    return measure()
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("out/bench/results.json"))
