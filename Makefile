@@ -27,6 +27,7 @@ help:
 	@echo "make bench            benchmarks; figures written to out/bench/results.json (bench/results.json is the committed record); reports missed targets, exits 0"
 	@echo "make bench-check      the benchmarks, failing when a target is missed"
 	@echo "make perf-record      issue 21's figures (single call, threads, cold start) into bench/perf.json and README"
+	@echo "make bench-viewer     the viewer's frame times in headless Chromium into bench/viewer.json"
 	@echo "make perf-doc         re-render README's performance table from bench/perf.json"
 	@echo "make check-perf-doc   fail when README's performance table differs from bench/perf.json"
 	@echo "make clean            remove .venv and out/"
@@ -102,7 +103,7 @@ first-run:
 # Issue 21's figures against their alternatives in one process (bench/perf.py) into the committed
 # record bench/perf.json, and README's table rendered from it (check-perf-doc: CI's comparison).
 perf-record: $(STAMP)
-	nice -n 10 $(VPY) bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_fma perf_cold_start --out bench/perf.json
+	nice -n 10 $(VPY) bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_peers perf_fma perf_cold_start --out bench/perf.json
 	$(VPY) bench/perf_table.py
 
 perf-doc: $(STAMP)

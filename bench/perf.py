@@ -3,7 +3,7 @@ threads, and the cold start with and without the install-time build -- each agai
 alternative in the same process (or the same run), so that the record holds ratios that mean
 something on a loaded machine; the load average is recorded beside every figure.
 
-    python bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_fma perf_cold_start --out bench/perf.json
+    python bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_peers perf_fma perf_cold_start --out bench/perf.json
 """
 from __future__ import annotations
 

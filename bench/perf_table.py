@@ -52,6 +52,16 @@ def render(record: dict) -> str:
                         f"{g[f'{label}_default_threads_per_run_rtf']}× real time | 1 thread "
                         f"{g[f'{label}_1_thread_per_run_rtf']}× | {g[f'{label}_thread_speedup']}× | "
                         f"{g['targets_per_run_rtf'][label]}× | {_load(g)} |")
+    peers = res.get("perf_peers") or {}
+    for name, label, note in (("pinocchio", "Pinocchio `constraintDynamics`", "rounding"),
+                              ("mujoco", "MuJoCo `mj_forward` (equality `connect`)", "its soft constraint")):
+        r = peers.get(name)
+        if not r or "skipped" in r or not r.get("agree"):
+            continue
+        rows.append(f"| one state, {label}, agreeing to {r['max_abs_difference_rad_s2']:g} rad/s² ({note}) | fivebar "
+                    f"{r['fivebar_single_call_us']} µs single call, {r['fivebar_batch_us_per_state']} µs in a batch of "
+                    f"{r['states']} | {r[f'{name}_us_per_state']} µs | {r[f'{name}_over_single_call']}×, "
+                    f"{r[f'{name}_over_batch']}× | | {peers.get('load_average_at_start')} |")
     f = res.get("perf_fma")
     if f:
         rows.append(f"| the batch kernel built with FMA contraction (`FIVEBAR_FMA=1`) | {f['fma_ns']} ns/state | default "

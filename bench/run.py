@@ -327,6 +327,24 @@ def perf_rig_threads():
 
 
 @benchmark
+def perf_peers():
+    """Pinocchio's and MuJoCo's five-bar beside fivebar, same process: agreement, then us per state
+    (bench/pinocchio_peer.py, bench/mujoco_peer.py; pip install pin mujoco)."""
+    import importlib
+    robot = Robot.default(backend="c")
+    out = {}
+    for name, module in (("pinocchio", "pinocchio_peer"), ("mujoco", "mujoco_peer")):
+        try:
+            importlib.import_module("pinocchio" if name == "pinocchio" else "mujoco")
+        except ImportError:
+            out[name] = {"skipped": f"{name} is not installed (pip install pin mujoco)"}
+            continue
+        out[name] = importlib.import_module(module).bench(robot)
+    out["ok"] = all(r.get("agree", True) for r in out.values() if isinstance(r, dict))
+    return out
+
+
+@benchmark
 def perf_fma():
     """The batch kernel with FMA contraction (FIVEBAR_FMA=1) against the default build, one process (bench/perf.py)."""
     from perf import fma as measure
