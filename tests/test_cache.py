@@ -140,3 +140,22 @@ def test_a_hand_edit_of_the_real_generated_file_is_detected(tmp_path):
     (copy / "physical_model.c").write_text(text.replace("sqrt(", "sqrt(1.0000001*", 1))
     with pytest.raises(StaleGeneratedCodeError, match="make regenerate"):
         provenance.verify_generated("physical_model.c", copy)
+
+
+_SINGLE = ("from fivebar.runtime import Robot; r = Robot.default(backend='c'); "
+           "r.forward_dynamics([2.0, 1.0], [0.0, 0.0], [0.0, 0.0]); print(type(r._fc_forward_dynamics).__name__)")
+
+
+def test_the_single_call_extension_is_cached_verified_and_rebuilt_when_damaged(fresh):
+    """runtime/single_call.py's extension sits in the cache with a sidecar like the library;
+    a damaged one is rebuilt (in a fresh process), never imported."""
+    proc = _run_fresh_process(fresh, _SINGLE)
+    assert proc.returncode == 0 and proc.stdout.strip() == "builtin_function_or_method", proc.stderr
+    (ext,) = [p for p in fresh.glob("_fivebar_fc_physical_*") if p.suffix == ".so"]
+    key = json.loads(ext.with_suffix(".json").read_text())["key"]
+    assert backend_mod._verified(ext, ext.with_suffix(".json"), key)
+    ext.write_bytes(ext.read_bytes()[:1000])
+    proc = _run_fresh_process(fresh, _SINGLE)
+    assert proc.returncode == 0 and proc.stdout.strip() == "builtin_function_or_method", proc.stderr
+    assert "building the single-call C entry point" in proc.stderr  # it says it compiles
+    assert backend_mod._verified(ext, ext.with_suffix(".json"), key)
