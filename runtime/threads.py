@@ -22,6 +22,8 @@ __all__ = ["thread_count", "lane_groups", "run_groups", "LANE_ALIGN"]
 LANE_ALIGN = 8
 
 _pools: dict[int, ThreadPoolExecutor] = {}
+if hasattr(os, "register_at_fork"):  # a forked child has none of the parent's pool threads
+    os.register_at_fork(after_in_child=_pools.clear)
 
 
 def thread_count(threads=None) -> int:

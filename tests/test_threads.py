@@ -63,3 +63,30 @@ def test_rig_batch_is_identical_whatever_the_thread_count(robot, monkeypatch):
         traj = run_on_rig(rig, PID(*(np.asarray(g, float) for g in TABLE13_GAINS), dt=1e-3), np.tile(sps, (4, 1)), 0.2)
         got[threads] = b"".join(a.tobytes() for a in (traj.q, traj.qd, traj.u, rig.q, rig.qd, rig.stuck, rig.volts))
     assert got["1"] == got["2"] == got["3"]
+
+
+def test_a_forked_child_gets_its_own_pool(robot, rng, monkeypatch):
+    """The pool's threads do not survive a fork: a child's threaded batch must not wait on them."""
+    import os
+    if not hasattr(os, "fork"):
+        pytest.skip("no fork on this platform")
+    monkeypatch.setenv("FIVEBAR_THREADS", "2")
+    n = 2 * bk.THREADED_MIN_STATES
+    q = robot.inverse_kinematics(np.column_stack([rng.uniform(0.0, 0.08, n), rng.uniform(0.12, 0.2, n)]))
+    z = np.zeros_like(q)
+    parent = robot.forward_dynamics(q, z, z)  # the pool exists now
+    pid = os.fork()
+    if pid == 0:  # the child: a threaded batch, then leave at once
+        ok = robot.forward_dynamics(q, z, z).tobytes() == parent.tobytes()
+        os._exit(0 if ok else 1)
+    import time
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            assert os.waitstatus_to_exitcode(status) == 0
+            return
+        time.sleep(0.05)
+    os.kill(pid, 9)
+    os.waitpid(pid, 0)
+    pytest.fail("the forked child's threaded batch hung on the parent's pool")
