@@ -161,6 +161,55 @@ def _usable_cache(required: bool) -> Path:
     return _private_cache
 
 
+#: The manifest of the artefacts setup.py's build step put into the package (runtime/prebuilt.py).
+PREBUILT_MANIFEST = "MANIFEST.json"
+
+
+def prebuilt_dir() -> Path:
+    """The installed package's folder of prebuilt artefacts (it may not exist);
+    $FIVEBAR_PREBUILT_DIR points elsewhere (the cold-start benchmark, the tests)."""
+    root = os.environ.get("FIVEBAR_PREBUILT_DIR")
+    return Path(root) if root else Path(__file__).resolve().parent / "_prebuilt"
+
+
+def prebuilt_entries() -> tuple:
+    """The prebuilt artefacts' manifest entries (empty without a manifest)."""
+    return _read_prebuilt_entries(str(prebuilt_dir()))
+
+
+@lru_cache(maxsize=4)
+def _read_prebuilt_entries(root: str) -> tuple:
+    try:
+        data = json.loads((Path(root) / PREBUILT_MANIFEST).read_text(encoding="utf-8"))
+        return tuple(data.get("artefacts", ()))
+    except (OSError, ValueError, AttributeError):
+        return ()
+
+
+def prebuilt_intact(entry: dict) -> Path | None:
+    """The file of a manifest entry when its bytes match the recorded SHA-256."""
+    path = prebuilt_dir() / entry.get("file", "")
+    try:
+        return path if path.is_file() and _file_sha256(path) == entry.get("sha256") else None
+    except OSError:
+        return None
+
+
+def find_prebuilt_library(model: str, flags) -> Path | None:
+    """The prebuilt C library of ``model`` when it is valid for this process and ``flags``: the
+    build key recomputed here (sources, the recorded compiler, flags, ABI, CPU) equals its own."""
+    for entry in prebuilt_entries():
+        if entry.get("kind") != "library" or entry.get("model") != model or list(entry.get("flags", ())) != list(flags):
+            continue
+        try:
+            key = _build_key(model, entry["compiler"], flags)
+        except Exception:  # noqa: BLE001 - sources missing: the caller reports that
+            return None
+        if key == entry.get("key"):
+            return prebuilt_intact(entry)
+    return None
+
+
 def _file_sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
@@ -233,8 +282,7 @@ def compile_library(model: str, required: bool = True) -> Path:
         for src in library_sources(model):
             verify_generated(src.name, current_hash=_current_hash())
     flags = build_flags()
-    from .prebuilt import find_library
-    prebuilt = find_library(model, flags)  # built when the package was installed (setup.py)
+    prebuilt = find_prebuilt_library(model, flags)  # built when the package was installed (setup.py)
     if prebuilt is not None:
         return prebuilt
     compiler = find_compiler()
@@ -303,14 +351,6 @@ class CBackend:
         self._api = None  # the API-mode extension, built on the first single call
         self._fastcall = None  # the METH_FASTCALL extension (runtime/single_call.py), on first use
 
-    def fastcall(self, name: str):
-        """The single-state C entry point of ``name`` (fn(*arrays, *scalars) -> array or None,
-        see :mod:`fivebar.runtime.single_call`), or None when the extension cannot be had."""
-        if self._fastcall is None:
-            from .robot import ANGLE_HINT_LIMIT
-            from .single_call import extension
-            self._fastcall = extension(self, ANGLE_HINT_LIMIT) or False
-        return getattr(self._fastcall, name, None) if self._fastcall else None
 
     def function(self, name: str):
         if name not in self._functions:

@@ -15,80 +15,19 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import sys
 import time
-from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["prebuilt_dir", "find_library", "find_extension", "build_all", "MANIFEST"]
+from .backend import PREBUILT_MANIFEST as MANIFEST
+from .backend import find_prebuilt_library as find_library
+from .backend import prebuilt_dir
 
-MANIFEST = "MANIFEST.json"
-
-
-def prebuilt_dir() -> Path:
-    """The installed package's folder of prebuilt artefacts (it may not exist);
-    $FIVEBAR_PREBUILT_DIR points elsewhere (the cold-start benchmark, the tests)."""
-    root = os.environ.get("FIVEBAR_PREBUILT_DIR")
-    return Path(root) if root else Path(__file__).resolve().parent / "_prebuilt"
-
-
-def _entries() -> tuple:
-    return _read_entries(str(prebuilt_dir()))
-
-
-@lru_cache(maxsize=4)
-def _read_entries(root: str) -> tuple:
-    try:
-        data = json.loads((Path(root) / MANIFEST).read_text(encoding="utf-8"))
-        return tuple(data.get("artefacts", ()))
-    except (OSError, ValueError, AttributeError):
-        return ()
+__all__ = ["prebuilt_dir", "find_library", "build_all", "MANIFEST"]
 
 
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def _intact(entry: dict) -> Path | None:
-    path = prebuilt_dir() / entry.get("file", "")
-    try:
-        return path if path.is_file() and _sha256(path) == entry.get("sha256") else None
-    except OSError:
-        return None
-
-
-def find_library(model: str, flags) -> Path | None:
-    """The prebuilt C library of ``model`` when it is valid for this process and ``flags``."""
-    from . import backend as bk
-    for entry in _entries():
-        if entry.get("kind") != "library" or entry.get("model") != model or list(entry.get("flags", ())) != list(flags):
-            continue
-        try:
-            key = bk._build_key(model, entry["compiler"], flags)
-        except Exception:  # noqa: BLE001 - sources missing: the caller reports that
-            return None
-        if key == entry.get("key"):
-            return _intact(entry)
-    return None
-
-
-def find_extension(model: str, source: str):
-    """(path, module name) of the prebuilt single-call extension of ``model`` when it was built
-    from this rendered ``source`` for this interpreter and NumPy; else None."""
-    from . import backend as bk
-    from .single_call import extension_flags, extension_key
-    for entry in _entries():
-        if entry.get("kind") != "extension" or entry.get("model") != model:
-            continue
-        try:
-            key = extension_key(source, bk.library_sources(model)[1:], entry["compiler"], extension_flags())
-        except Exception:  # noqa: BLE001
-            return None
-        if key == entry.get("key"):
-            path = _intact(entry)
-            return None if path is None else (path, entry["module_name"])
-    return None
 
 
 def _say(text: str) -> None:

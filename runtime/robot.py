@@ -116,7 +116,8 @@ class _PendingFastcall:
         self.robot, self.name = robot, name
 
     def __call__(self, *args):
-        fn = self.robot._backend.fastcall(self.name) if hasattr(self.robot._backend, "fastcall") else None
+        from .single_call import fastcall
+        fn = fastcall(self.robot._backend, self.name, ANGLE_HINT_LIMIT) if self.robot._backend.name == "c" else None
         setattr(self.robot, f"_fc_{self.name}", fn)
         return None if fn is None else fn(*args)
 

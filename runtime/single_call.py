@@ -15,7 +15,7 @@ path, which raises the typed error, so this path never decides what an error is.
 The extension is compiled once into the compile cache next to the C library, keyed by the
 model sources, this template, the compiler, the flags, the interpreter's ABI and NumPy's
 version, with the same sidecar/SHA-256 check as the library (or found prebuilt in the
-installed package, see :mod:`fivebar.runtime.prebuilt`). Flags keep ``-std=c99`` (no FMA
+installed package, built by :mod:`fivebar.runtime.prebuilt`). Flags keep ``-std=c99`` (no FMA
 contraction), so results are bit-identical to the batch kernels (tests/test_single_call.py).
 """
 from __future__ import annotations
@@ -258,12 +258,37 @@ def load_extension(path: Path, module_name: str):
     return module
 
 
+def find_extension(model: str, source: str):
+    """(path, module name) of the prebuilt single-call extension of ``model`` when it was built
+    from this rendered ``source`` for this interpreter and NumPy; else None."""
+    from . import backend as bk
+    for entry in bk.prebuilt_entries():
+        if entry.get("kind") != "extension" or entry.get("model") != model:
+            continue
+        try:
+            key = extension_key(source, bk.library_sources(model)[1:], entry["compiler"], extension_flags())
+        except Exception:  # noqa: BLE001
+            return None
+        if key == entry.get("key"):
+            path = bk.prebuilt_intact(entry)
+            return None if path is None else (path, entry["module_name"])
+    return None
+
+
+def fastcall(backend, name: str, angle_limit: float):
+    """The single-state C entry point of ``name`` for a CBackend (fn(*arrays, *scalars) ->
+    array or None), the extension loaded once per backend; None when it cannot be had."""
+    loaded = getattr(backend, "_fastcall", None)
+    if loaded is None:
+        loaded = backend._fastcall = extension(backend, angle_limit) or False
+    return getattr(loaded, name, None) if loaded else None
+
+
 def extension(backend, angle_limit: float):
     """The single-call extension module of a CBackend (built once into the compile cache, or
     taken prebuilt from the installed package), or None when it cannot be had (no Python or
     NumPy headers, no compiler, a failed build): the cffi path then serves."""
     from . import backend as bk
-    from . import prebuilt
     model = backend.model
     module = backend.module
     try:
@@ -273,7 +298,7 @@ def extension(backend, angle_limit: float):
     flags = extension_flags()
     model_sources = bk.library_sources(model)[1:]
     source_probe = render_source(module, model, "_fivebar_fc_probe", angle_limit)
-    found = prebuilt.find_extension(model, source_probe)
+    found = find_extension(model, source_probe)
     if found is not None:
         path, module_name = found
         try:
