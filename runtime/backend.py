@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import BackendError, CompilerNotFoundError, InputError, ModelNotAvailableError, StaleGeneratedCodeError
+from .threads import run_groups
 from .provenance import FIX_CHECKOUT, FIX_INSTALLED, inputs_hash, verify_generated
 
 __all__ = ["load_backend", "NumpyBackend", "CBackend", "cache_dir", "BACKENDS"]
@@ -45,9 +46,16 @@ _SCALAR_FLAGS = ("-std=c99", "-O2", "-fno-tree-vectorize", "-DFIVEBAR_LANES=1", 
                  "-Werror", "-pedantic")
 
 
+#: FIVEBAR_FMA=1 adds this: fused multiply-adds where the compiler sees a*b+c (-std=c99 alone
+#: keeps contraction off). Shorter dependency chains, results no longer bit-equal to the
+#: unfused build (README, Performance: by how much).
+_FMA_FLAGS = ("-ffp-contract=fast",)
+
+
 def build_flags() -> tuple:
     """The compiler flags of this process's builds (part of the cache key)."""
-    return _SCALAR_FLAGS if os.environ.get("FIVEBAR_SCALAR_BUILD") == "1" else _C_FLAGS
+    flags = _SCALAR_FLAGS if os.environ.get("FIVEBAR_SCALAR_BUILD") == "1" else _C_FLAGS
+    return flags + _FMA_FLAGS if os.environ.get("FIVEBAR_FMA") == "1" else flags
 
 
 def _cpu_identity() -> str:
@@ -153,6 +161,55 @@ def _usable_cache(required: bool) -> Path:
     return _private_cache
 
 
+#: The manifest of the artefacts setup.py's build step put into the package (runtime/prebuilt.py).
+PREBUILT_MANIFEST = "MANIFEST.json"
+
+
+def prebuilt_dir() -> Path:
+    """The installed package's folder of prebuilt artefacts (it may not exist);
+    $FIVEBAR_PREBUILT_DIR points elsewhere (the cold-start benchmark, the tests)."""
+    root = os.environ.get("FIVEBAR_PREBUILT_DIR")
+    return Path(root) if root else Path(__file__).resolve().parent / "_prebuilt"
+
+
+def prebuilt_entries() -> tuple:
+    """The prebuilt artefacts' manifest entries (empty without a manifest)."""
+    return _read_prebuilt_entries(str(prebuilt_dir()))
+
+
+@lru_cache(maxsize=4)
+def _read_prebuilt_entries(root: str) -> tuple:
+    try:
+        data = json.loads((Path(root) / PREBUILT_MANIFEST).read_text(encoding="utf-8"))
+        return tuple(data.get("artefacts", ()))
+    except (OSError, ValueError, AttributeError):
+        return ()
+
+
+def prebuilt_intact(entry: dict) -> Path | None:
+    """The file of a manifest entry when its bytes match the recorded SHA-256."""
+    path = prebuilt_dir() / entry.get("file", "")
+    try:
+        return path if path.is_file() and _file_sha256(path) == entry.get("sha256") else None
+    except OSError:
+        return None
+
+
+def find_prebuilt_library(model: str, flags) -> Path | None:
+    """The prebuilt C library of ``model`` when it is valid for this process and ``flags``: the
+    build key recomputed here (sources, the recorded compiler, flags, ABI, CPU) equals its own."""
+    for entry in prebuilt_entries():
+        if entry.get("kind") != "library" or entry.get("model") != model or list(entry.get("flags", ())) != list(flags):
+            continue
+        try:
+            key = _build_key(model, entry["compiler"], flags)
+        except Exception:  # noqa: BLE001 - sources missing: the caller reports that
+            return None
+        if key == entry.get("key"):
+            return prebuilt_intact(entry)
+    return None
+
+
 def _file_sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
@@ -224,8 +281,11 @@ def compile_library(model: str, required: bool = True) -> Path:
     if os.environ.get("FIVEBAR_SKIP_HASH_CHECK") != "1":
         for src in library_sources(model):
             verify_generated(src.name, current_hash=_current_hash())
-    compiler = find_compiler()
     flags = build_flags()
+    prebuilt = find_prebuilt_library(model, flags)  # built when the package was installed (setup.py)
+    if prebuilt is not None:
+        return prebuilt
+    compiler = find_compiler()
     key = _build_key(model, compiler, flags)
     root = _usable_cache(required)
     target = root / f"{model}-{key[:24]}.so"
@@ -237,7 +297,7 @@ def compile_library(model: str, required: bool = True) -> Path:
     os.close(fd)
     cmd = [compiler, *flags, "-I", str(src.parent), "-o", tmp, str(src), "-lm"]
     start = _progress(f"compiling the C backend ({model}) once into {root} (about {COMPILE_SECONDS_HINT}; "
-                      "later runs load it from there)...")
+                      "later runs load it from there; `pip install .` with a compiler prebuilds it)...")
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
@@ -289,6 +349,8 @@ class CBackend:
             self._ffi, self._clib = ffi, ffi.dlopen(str(self.library_path))
             self._cdecls = "\n".join(decls)
         self._api = None  # the API-mode extension, built on the first single call
+        self._fastcall = None  # the METH_FASTCALL extension (runtime/single_call.py), on first use
+
 
     def function(self, name: str):
         if name not in self._functions:
@@ -350,6 +412,7 @@ class CBackend:
         n_arrays = len(arrays)
         sizes = [size for _, size in arrays]
         is_param = [n == "p" for n, _ in arrays]
+        out_size = int(np.prod(out_shape))
 
         def call(*args):
             if len(args) != n_arrays + len(scalars):
@@ -370,7 +433,17 @@ class CBackend:
                 addrs.append(a.ctypes.data)
             out = np.empty(shape + out_shape)
             status = np.empty(shape, dtype=np.intc)
-            cfn(count, *addrs, *args[n_arrays:], out.ctypes.data, status.ctypes.data)
+            o_addr, s_addr = out.ctypes.data, status.ctypes.data
+            scal = args[n_arrays:]
+            if count < THREADED_MIN_STATES:
+                cfn(count, *addrs, *scal, o_addr, s_addr)
+                return out, status
+
+            def group(start, stop):  # a lane-aligned slice of the batch (ctypes releases the GIL)
+                cfn(stop - start, *(a if p else a + 8 * start * n for a, p, n in zip(addrs, is_param, sizes)), *scal,
+                    o_addr + 8 * start * out_size, s_addr + status.itemsize * start)
+
+            run_groups(group, count, min_per_thread=THREADED_MIN_STATES // 2)
             return out, status
 
         call.__name__ = name
@@ -378,6 +451,10 @@ class CBackend:
 
 
 _C_BACKENDS: dict = {}
+
+#: Batches of at least this many states are split over threads (runtime/threads.py): below
+#: it, handing groups to the pool costs more than the second core gives.
+THREADED_MIN_STATES = 8192
 
 
 def _api_module(backend: "CBackend"):

@@ -43,12 +43,17 @@ _ANGLE_INPUTS = frozenset({"q", "qt"})
 ANGLE_HINT_LIMIT = 4.0 * math.pi
 
 
-def _states(value, size: int, name: str, what: str) -> np.ndarray:
+def _states(value, size: int, name: str, what: str, finite: bool = True) -> np.ndarray:
     """``value`` as a float64 array of shape (..., size), or a typed error: ArgumentError (an
     InputError: not real numbers, masked, wrong shape), NonFiniteError (a NaN or an infinity:
     the first offending state and its batch index). Angles beyond two turns draw a UnitWarning
-    (degrees given?)."""
+    (degrees given?). ``finite=False`` leaves the NaN/infinity check to the caller (the C
+    kernels, which report it as status 4)."""
     arr = validation.real_array(value, name, what, size, finite=False)
+    if not finite:
+        if name in _ANGLE_INPUTS and arr.size and np.abs(arr).max() > ANGLE_HINT_LIMIT:
+            _angle_hint(arr, name)
+        return arr
     finite = np.isfinite(arr)
     if not finite.all():
         bad = tuple(int(i) for i in np.argwhere(~finite)[0])
@@ -96,6 +101,26 @@ def _plain_vector(value, size: int, limit: float = _FLOAT_MAX):
     return value
 
 
+#: The methods with a single-state C entry point (runtime/single_call.py), by model function.
+_FASTCALL = ("forward_dynamics", "tool_position", "reduced_inertia")
+
+
+class _PendingFastcall:
+    """A robot's single-state C entry point before its first use: it loads (or builds, once)
+    the extension, puts the function -- or None -- in its place on the robot, and calls it."""
+
+    __slots__ = ("robot", "name")
+
+    def __init__(self, robot, name):
+        self.robot, self.name = robot, name
+
+    def __call__(self, *args):
+        from .single_call import fastcall
+        fn = fastcall(self.robot._backend, self.name, ANGLE_HINT_LIMIT) if self.robot._backend.name == "c" else None
+        setattr(self.robot, f"_fc_{self.name}", fn)
+        return None if fn is None else fn(*args)
+
+
 def _sign(value, name: str) -> int:
     return validation.sign(value, name)
 
@@ -139,6 +164,8 @@ class Robot:
             raise InputError(f"working_mode must be a pair of signs (+1 or -1), got {working_mode!r}")
         self.working_mode = (_sign(wm[0], "working_mode[0]"), _sign(wm[1], "working_mode[1]"))
         self.singular_tol = float(singular_tol)
+        for name in _FASTCALL:  # None: the NumPy backend has no C entry point
+            setattr(self, f"_fc_{name}", _PendingFastcall(self, name) if self._backend.name == "c" else None)
 
     # --- construction -----------------------------------------------------------------
 
@@ -265,6 +292,11 @@ class Robot:
         With ``masked``, states outside the workspace are masked instead of raising.
         """
         if not masked:
+            fc = self._fc_tool_position
+            if fc is not None:
+                out = fc(q, self._p, self.assembly)
+                if out is not None:
+                    return out
             out = self._single("tool_position", (q,), (2,), (float(self.assembly),))
             if out is not None:
                 return np.array(out)
@@ -358,6 +390,11 @@ class Robot:
 
     def reduced_inertia(self, q) -> np.ndarray:
         """(..., 2) active angles -> (..., 2, 2) reduced inertia M (kg m^2), eq 5.69."""
+        fc = self._fc_reduced_inertia
+        if fc is not None:
+            out = fc(q, self._p, self.assembly, self.singular_tol)
+            if out is not None:
+                return out
         out = self._single("reduced_inertia", (q,), (2,), self._reduced_scalars())
         if out is not None:
             return np.array(out).reshape(2, 2)
@@ -384,12 +421,32 @@ class Robot:
 
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
         """(..., 2) q (rad), qd (rad/s), tau (N m) -> (..., 2) q'' (rad/s^2), eq 5.72 plus gravity."""
+        # One plain state: the C entry point (None for anything else, then the validating path).
+        fc = self._fc_forward_dynamics
+        if fc is not None:
+            out = fc(q, qd, tau, self._p, self.assembly, self.singular_tol)
+            if out is not None:
+                return out
         out = self._single("forward_dynamics", (q, qd, tau), (2, 2, 2), self._reduced_scalars())
         if out is not None:
             return np.array(out)
-        q = _states(q, 2, "q", "active angles [psi11, psi21] in rad")
-        qd = _states(qd, 2, "qd", "active rates [dpsi11, dpsi21] in rad/s")
-        tau = _states(tau, 2, "tau", "active joint torques [tau11, tau21] in N m")
+        specs = (("q", "active angles [psi11, psi21] in rad"), ("qd", "active rates [dpsi11, dpsi21] in rad/s"),
+                 ("tau", "active joint torques [tau11, tau21] in N m"))
+        if self._backend.name == "c":
+            # The C kernels report a non-finite input or result as status 4 themselves: no
+            # isfinite passes before the call; on a failure, the inputs are checked as the
+            # NumPy path checks them, so the error is the same one.
+            values = (q, qd, tau)
+            arrays = tuple(_states(v, 2, n, w, finite=False) for v, (n, w) in zip(values, specs))
+            if len(set(a.shape for a in arrays)) > 1:
+                validation.agree_states(self._backend.module.ARRAY_INPUTS["forward_dynamics"], arrays)
+            out, status = self._backend.function("forward_dynamics")(*arrays, self._p, *self._reduced_scalars())
+            if not status.any():
+                return out
+            for a, (n, w) in zip(arrays, specs):
+                _states(a, 2, n, w)
+            return self._checked(out, status, arrays[0])
+        q, qd, tau = (_states(v, 2, n, w) for v, (n, w) in zip((q, qd, tau), specs))
         return self._call("forward_dynamics", (q, qd, tau), self._reduced_scalars(), q)
 
     def linearize(self, q, **options):
