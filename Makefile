@@ -34,7 +34,7 @@ help:
 # Once per clone: pip's own lines show each package as it is collected and installed.
 $(STAMP): pyproject.toml setup.py
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "fivebar needs Python >= 3.11; this is " + sys.version.split()[0] + " (make PYTHON=python3.12 ...)")'
-	@echo "fivebar: creating $(VENV) and installing numpy, scipy, matplotlib, ezdxf, cffi, sympy, jinja2, pytest, hypothesis, control into it"
+	@echo "fivebar: creating $(VENV) and installing numpy, scipy, matplotlib, ezdxf, cffi, sympy, jinja2, pytest, pytest-xdist, hypothesis, control into it"
 	@echo "fivebar: (once per clone; about $(INSTALL_MINUTES) min, mostly downloads -- longer on a slow network or a busy machine)"
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install --disable-pip-version-check --progress-bar on -e '.[test]'
@@ -73,8 +73,12 @@ singularity-doc: $(STAMP)
 check-singularity-doc: $(STAMP)
 	$(VPY) -m fivebar.runtime.crossing.doc --check
 
+# Two workers (pytest-xdist), a test module never split between them (its module-scoped
+# fixtures run once); the compiled libraries are built once before the workers start
+# (tests/conftest.py). TEST_WORKERS=0 runs it in one process.
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(VPY) -m pytest -q
+	$(VPY) -m pytest -q $(if $(filter 0,$(TEST_WORKERS)),,-n $(TEST_WORKERS) --dist loadscope)
 
 wheel-check: $(STAMP)
 	PYTHON=$(abspath $(VPY)) .ci/wheel-check

@@ -1,7 +1,37 @@
+import os
+import shutil
+import threading
+
 import numpy as np
 import pytest
 
 from fivebar.runtime import Robot
+
+
+def pytest_sessionstart(session):
+    """Under pytest-xdist (`make test` runs two workers), build the compiled artefacts once,
+    here in the controlling process, before the workers start: both model variants' C
+    libraries and their single-call extensions, the two compiles side by side. Otherwise
+    each worker's first C test compiles the same libraries again (about 7 s of CPU each).
+    The workers then load them from the compile cache; any failure is left to the tests."""
+    config = session.config
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    if shutil.which(os.environ.get("CC") or "cc") is None:
+        return
+
+    def build(model):
+        from fivebar.runtime import backend as backend_mod
+        try:
+            backend_mod._api_module(backend_mod.CBackend(model))
+        except Exception:  # noqa: BLE001 - the tests that need it say what is wrong
+            pass
+
+    threads = [threading.Thread(target=build, args=(model,)) for model in ("physical", "thesis")]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
 
 
 @pytest.fixture(scope="session")

@@ -19,18 +19,15 @@ Q = np.radians([120.0, 60.0])
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    """Both variants compiled once (each compile takes seconds); tests start from copies."""
+    """Both variants' libraries and sidecars, as the session's compile cache holds them (each
+    compile takes seconds; the suite builds them once, tests/conftest.py); tests start from
+    copies of this folder."""
+    import shutil
     root = tmp_path_factory.mktemp("built")
-    old = os.environ.get("FIVEBAR_CACHE_DIR")
-    os.environ["FIVEBAR_CACHE_DIR"] = str(root)
-    try:
-        for model in ("physical", "thesis"):
-            backend_mod.compile_library(model)
-    finally:
-        if old is None:
-            del os.environ["FIVEBAR_CACHE_DIR"]
-        else:
-            os.environ["FIVEBAR_CACHE_DIR"] = old
+    for model in ("physical", "thesis"):
+        lib = backend_mod.compile_library(model)
+        for path in (lib, lib.with_suffix(".json")):
+            shutil.copy2(path, root / path.name)
     return root
 
 

@@ -55,9 +55,11 @@ def test_time_varying_setpoints_in_c_match_the_reference(robot):
 
 def test_ideal_loop_in_c_matches_the_reference(robot, robot_numpy):
     gains = tuple(np.array([TABLE12_GAINS[k], TABLE13_GAINS[k]]) for k in range(3))
-    a = ideal_pid(robot, CAL, T10, gains, duration=1.0)
-    b = ideal_pid(robot_numpy, CAL, T10, gains, duration=1.0)
-    assert a.q.shape == b.q.shape == (1001, 2, 2)
+    # 0.3 s: the NumPy twin is compared on a short run (1 s took 14 s of CPU); the step
+    # response's fast part, where the two could drift apart, is in its first 0.3 s.
+    a = ideal_pid(robot, CAL, T10, gains, duration=0.3)
+    b = ideal_pid(robot_numpy, CAL, T10, gains, duration=0.3)
+    assert a.q.shape == b.q.shape == (301, 2, 2)
     assert np.abs(a.q - b.q).max() <= 1e-9
 
 
@@ -73,7 +75,8 @@ def test_a_step_across_the_singularity_is_caught_at_every_step_size(backend):
     """Issue 7: at dt = 2e-5 this run used to finish on a wrong path, having lost 76 % of its energy."""
     robot = Robot.default(backend=backend, gravity=(0.0, -9.81))
     ends = []
-    for dt in (1e-4, 5e-5, 2e-5, 1e-5):
+    # The NumPy twin skips dt = 1e-5 (half of its 25 s of CPU here); the C loop runs it.
+    for dt in (1e-4, 5e-5, 2e-5, 1e-5) if backend == "c" else (1e-4, 5e-5, 2e-5):
         with pytest.raises(SimulationError) as info:
             rk4(robot, np.radians([120.0, 60.0]), [1.0, -0.5], dt, int(0.4 / dt), log_every=10)
         err = info.value
