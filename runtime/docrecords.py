@@ -187,11 +187,16 @@ def render_first_run(record: dict) -> str:
         return (f"{_duration(r['wall_s'])} ({_duration(r['cpu_s'])} CPU, load average {r['load_before']:.1f} "
                 f"before, {r['load_after']:.1f} after)")
 
+    fresh = ""
+    if "test_fresh" in runs:  # `make test` as a second clone's first command (bench/first_run.py)
+        cache = "warm" if runs["test_fresh"].get("pip_cache_warm") else "empty"
+        fresh = (f"\n`make test` as the first command of a fresh clone (its venv, install and compiles included; "
+                 f"pip's download cache {cache}; two test workers): {one('test_fresh')}.")
     return f"""{FIRST_RUN_BEGIN}
 Measured on a fresh clone (`make first-run` writes `bench/first_run.json`): {m['cores']} cores
 shared with other work, {m['platform']}, Python {m['python']}, niced; pip's download cache
 {'warm' if record['pip_cache_warm'] else 'empty (every package fetched from the index)'}, the compile cache empty. `make demo`, first run (the venv and its install included): {one('demo_first')};
-later runs: {one('demo_later')}. `make test`: {one('test')}. On a busy machine the wall time
+later runs: {one('demo_later')}. `make test`: {one('test')}.{fresh} On a busy machine the wall time
 is what grows; the CPU time is what the work costs.
 {FIRST_RUN_END}"""
 
