@@ -30,6 +30,7 @@ help:
 	@echo "make help             this list"
 	@echo "the command line: $(VENV)/bin/fivebar --help (or '. $(VENV)/bin/activate', then fivebar)"
 	@echo "make singularity-doc  record the singular crossing (docs/singularity.json, the figure) and write docs/singularity.md"
+	@echo "make bench-viewer     the viewer's frame times in headless Chromium into bench/viewer.json"
 
 # Once per clone: pip's own lines show each package as it is collected and installed.
 $(STAMP): pyproject.toml setup.py

@@ -56,6 +56,11 @@ def timed(name: str, argv: list[str], cwd: Path, env: dict, log: Path) -> dict:
     wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
     result = {"command": " ".join(argv), "returncode": rc, "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
               "load_before": round(load_before, 2), "load_after": round(os.getloadavg()[0], 2)}
+    text = log.read_text(errors="replace")
+    if "pip install" in text:  # where the install took its packages from (pip's own lines)
+        result["pip_packages_downloaded"] = text.count("\nDownloading ") + text.count("\n  Downloading ")
+        result["pip_packages_from_local_files"] = text.count("\nProcessing /")
+        result["pip_packages_from_pip_cache"] = text.count("\n  Using cached ")
     print(f"first-run: {name}: {json.dumps(result)}", file=sys.stderr, flush=True)
     return result
 

@@ -20,18 +20,26 @@ def pytest_sessionstart(session):
     if shutil.which(os.environ.get("CC") or "cc") is None:
         return
 
+    from fivebar.runtime import backend as backend_mod
+    models = ("physical", "thesis")
+
     def build(model):
-        from fivebar.runtime import backend as backend_mod
         try:
-            backend_mod._api_module(backend_mod.CBackend(model))
+            backend_mod.compile_library(model)
         except Exception:  # noqa: BLE001 - the tests that need it say what is wrong
             pass
 
-    threads = [threading.Thread(target=build, args=(model,)) for model in ("physical", "thesis")]
+    threads = [threading.Thread(target=build, args=(model,)) for model in models]
     for thread in threads:
         thread.start()
     for thread in threads:
         thread.join()
+    # One after the other: cffi's compile changes the process's working directory.
+    for model in models:
+        try:
+            backend_mod._api_module(backend_mod.CBackend(model))
+        except Exception:  # noqa: BLE001
+            pass
 
 
 @pytest.fixture(scope="session")
