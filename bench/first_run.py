@@ -98,7 +98,11 @@ def main(argv=None) -> int:
         if runs[name]["returncode"] != 0:
             failed.add(folder)
     record = json.loads(args.out.read_text()) if args.only and args.out.exists() else {"runs": {}}
-    record["runs"].update(runs)
+    for kept in record["runs"].values():  # the runs kept say which commit and day they measured
+        kept.setdefault("commit", record.get("commit"))
+        kept.setdefault("date", record.get("date"))
+    record["runs"].update({name: dict(run, date=datetime.now(timezone.utc).strftime("%Y-%m-%d"))
+                           for name, run in runs.items()})
     record.update({
         "commit": commit,
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d"),

@@ -187,16 +187,24 @@ def render_first_run(record: dict) -> str:
         return (f"{_duration(r['wall_s'])} ({_duration(r['cpu_s'])} CPU, load average {r['load_before']:.1f} "
                 f"before, {r['load_after']:.1f} after)")
 
+    def at(key):  # a run kept from an earlier commit than the record's newest says so
+        commit = runs[key].get("commit")
+        return f" (commit {commit[:7]})" if commit and commit != record.get("commit") else ""
+
     fresh = ""
     if "test_fresh" in runs:  # `make test` as a second clone's first command (bench/first_run.py)
-        cache = "warm" if runs["test_fresh"].get("pip_cache_warm") else "empty"
-        fresh = (f"\n`make test` as the first command of a fresh clone (its venv, install and compiles included; "
-                 f"pip's download cache {cache}; two test workers): {one('test_fresh')}.")
+        r = runs["test_fresh"]
+        pip = (f"pip: {r['pip_packages_downloaded']} packages downloaded, {r['pip_packages_from_local_files']} from "
+               f"local wheel files, {r['pip_packages_from_pip_cache']} from its cache"
+               if "pip_packages_downloaded" in r else
+               f"pip's download cache {'warm' if r.get('pip_cache_warm') else 'empty'}")
+        fresh = (f"\n`make test` as the first command of a fresh clone{at('test_fresh')} (its venv, install and compiles included; "
+                 f"{pip}; two test workers): {one('test_fresh')}.")
     return f"""{FIRST_RUN_BEGIN}
 Measured on a fresh clone (`make first-run` writes `bench/first_run.json`): {m['cores']} cores
 shared with other work, {m['platform']}, Python {m['python']}, niced; pip's download cache
-{'warm' if record['pip_cache_warm'] else 'empty (every package fetched from the index)'}, the compile cache empty. `make demo`, first run (the venv and its install included): {one('demo_first')};
-later runs: {one('demo_later')}. `make test`: {one('test')}.{fresh} On a busy machine the wall time
+{'warm' if record['pip_cache_warm'] else 'empty (every package fetched from the index)'}, the compile cache empty. `make demo`{at('demo_first')}, first run (the venv and its install included): {one('demo_first')};
+later runs: {one('demo_later')}. `make test`{at('test')}: {one('test')}.{fresh} On a busy machine the wall time
 is what grows; the CPU time is what the work costs.
 {FIRST_RUN_END}"""
 
