@@ -2,7 +2,7 @@
 
 The report checks the thesis's printed tables and equations against what `make regenerate`
 wrote. It calls the generated module (generated/<variant>_model.py) directly, the same code
-the runtime's NumPy backend runs, so derive/ does not import fivebar.runtime. A state the
+the runtime's NumPy backend runs, so derive/ never depends on the runtime package. A state the
 model cannot evaluate raises :class:`NotEvaluated` (status code and first failing index);
 with ``masked`` such states are masked instead.
 """
