@@ -21,6 +21,7 @@ CH = np.array([0, 1], dtype=np.uint32)
 def test_a_read_after_a_long_sleep_answers_at_once_with_the_robot_as_it_is_now():
     with card(timing="realtime") as c:
         c.write_analog(CH, 2, np.array([2.0, 2.0]))
+        before = c._board.wall_plant_time()
         time.sleep(0.5)
         buf = np.zeros(2, np.int32)
         t = time.perf_counter()
@@ -33,7 +34,11 @@ def test_a_read_after_a_long_sleep_answers_at_once_with_the_robot_as_it_is_now()
         # ... and reads the robot as it is now (within a rig sample; a few ms more if this
         # process is held up between the read and the look at the clock)
         assert now - 0.005 <= c.plant.t <= now
-        assert now >= 0.5 and buf.tolist() != [0, 0]
+        # the plant's clock went on by the sleep, measured from before it (its origin is not
+        # the moment of the write); a plant held up by a busy machine lags the wall clock by
+        # the time it was held (the board's rule: lag, never diverge), measured here at up
+        # to 3.6 ms on 2 loaded cores -- 10 ms is allowed
+        assert now - before >= 0.5 - 0.01 and buf.tolist() != [0, 0]
 
 
 def test_the_plant_moves_and_the_watchdog_expires_without_any_call():
