@@ -19,18 +19,11 @@ import numpy as np
 
 from fivebar.runtime import Robot
 
+from run import _best_of  # noqa: E402  (bench/ is on the path: one best-of timer)
+
 
 def _load() -> float:
     return round(os.getloadavg()[0], 2) if hasattr(os, "getloadavg") else None
-
-
-def _best(fn, repeat: int) -> float:
-    best = float("inf")
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
 
 
 def single_call() -> dict:
@@ -88,11 +81,11 @@ def batch() -> dict:
     kernel, one, default, outs = [], [], [], {}
     for _ in range(3):
         os.environ["FIVEBAR_THREADS"] = "1"
-        kernel.append(_best(lambda: fn(q, qd, tau, robot._p, *scal), 5))
-        one.append(_best(lambda: robot.forward_dynamics(q, qd, tau), 5))
+        kernel.append(_best_of(lambda: fn(q, qd, tau, robot._p, *scal), 5))
+        one.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), 5))
         outs["1"] = robot.forward_dynamics(q, qd, tau)
         del os.environ["FIVEBAR_THREADS"]
-        default.append(_best(lambda: robot.forward_dynamics(q, qd, tau), 5))
+        default.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), 5))
         outs["default"] = robot.forward_dynamics(q, qd, tau)
     res.update(kernel_call_1_thread_ns=round(min(kernel) / n * 1e9, 1), robot_1_thread_ns=round(min(one) / n * 1e9, 1),
                robot_default_threads_ns=round(min(default) / n * 1e9, 1), load_after=_load())
@@ -205,7 +198,7 @@ def fma() -> dict:
             out, st = np.empty((n, 2)), np.empty(n, dtype=np.intc)
             call = lambda: fn(n, q.ctypes.data, qd.ctypes.data, tau.ctypes.data, robot._p.ctypes.data, a, tol,  # noqa: E731
                               out.ctypes.data, st.ctypes.data)
-            times[label].append(_best(call, 3))
+            times[label].append(_best_of(call, 3))
             outs[label] = out
     d = np.abs(outs["fma"] - outs["default"])
     res.update(default_ns=round(min(times["default"]) / n * 1e9, 1), fma_ns=round(min(times["fma"]) / n * 1e9, 1),

@@ -138,18 +138,26 @@ def _split(spec: FunctionSpec, stage_reduced, outputs, repl: dict, repl_rank: di
 
 # --- Printers ---------------------------------------------------------------------------
 
+def small_integer_power(printer, expr, one: str = "1") -> str | None:
+    """``expr`` (a Pow) as a product when its exponent is an integer of magnitude 2 to 4, or
+    ``one/base`` for -1; None otherwise. Products are exact and give the same bits in every
+    language's printer (C, MATLAB, JavaScript), and NumPy's ``x**2`` squares alike.
+    ``one`` is the language's literal 1 (``1.0`` in C)."""
+    base, exp = expr.base, expr.exp
+    mul = sp.printing.precedence.PRECEDENCE["Mul"] + 1
+    if exp.is_Integer and 1 < abs(int(exp)) <= 4:
+        prod = "*".join([printer.parenthesize(base, mul)] * abs(int(exp)))
+        return f"({prod})" if exp > 0 else f"({one}/({prod}))"
+    if exp == -1:
+        return f"({one}/{printer.parenthesize(base, mul)})"
+    return None
+
+
 class _CPrinter(C99CodePrinter):
     """C99 with small integer powers as products (exact, and no call to pow)."""
 
     def _print_Pow(self, expr):
-        base, exp = expr.base, expr.exp
-        if exp.is_Integer and 1 < abs(int(exp)) <= 4:
-            b = self.parenthesize(base, sp.printing.precedence.PRECEDENCE["Mul"] + 1)
-            prod = "*".join([b] * abs(int(exp)))
-            return f"({prod})" if exp > 0 else f"(1.0/({prod}))"
-        if exp == -1:
-            return f"(1.0/{self.parenthesize(base, sp.printing.precedence.PRECEDENCE['Mul'] + 1)})"
-        return super()._print_Pow(expr)
+        return small_integer_power(self, expr, "1.0") or super()._print_Pow(expr)
 
     def _print_sign(self, expr):
         a = self._print(expr.args[0])

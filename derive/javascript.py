@@ -35,9 +35,8 @@ from functools import lru_cache
 
 import sympy as sp
 from sympy.printing.jscode import JavascriptCodePrinter
-from sympy.printing.precedence import PRECEDENCE
 
-from .codegen import CompiledFunction, compile_module
+from .codegen import CompiledFunction, compile_module, small_integer_power
 from .functions import ASSEMBLY, Q, W1, W2, X, FunctionSpec
 from .kinematics import STATUS, Stage, closure_point_stages, inverse_kinematics_stages
 from .symbols import psi11, psi12, psi21, psi22
@@ -66,14 +65,7 @@ class JavascriptPrinter(JavascriptCodePrinter):
     """
 
     def _print_Pow(self, expr):
-        base, exp = expr.base, expr.exp
-        if exp.is_Integer and 1 < abs(int(exp)) <= 4:
-            b = self.parenthesize(base, PRECEDENCE["Mul"] + 1)
-            prod = "*".join([b] * abs(int(exp)))
-            return f"({prod})" if exp > 0 else f"(1/({prod}))"
-        if exp == -1:
-            return f"(1/{self.parenthesize(base, PRECEDENCE['Mul'] + 1)})"
-        return super()._print_Pow(expr)
+        return small_integer_power(self, expr) or super()._print_Pow(expr)
 
 
 @lru_cache(maxsize=None)

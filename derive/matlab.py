@@ -36,9 +36,8 @@ from __future__ import annotations
 import re
 
 from sympy.printing.octave import OctaveCodePrinter
-from sympy.printing.precedence import PRECEDENCE
 
-from .codegen import CompiledFunction
+from .codegen import CompiledFunction, small_integer_power
 from .kinematics import STATUS
 from .laws import LAWS, law_data
 
@@ -63,14 +62,7 @@ class MatlabPrinter(OctaveCodePrinter):
     """
 
     def _print_Pow(self, expr):
-        base, exp = expr.base, expr.exp
-        if exp.is_Integer and 1 < abs(int(exp)) <= 4:
-            b = self.parenthesize(base, PRECEDENCE["Mul"] + 1)
-            prod = "*".join([b] * abs(int(exp)))
-            return f"({prod})" if exp > 0 else f"(1/({prod}))"
-        if exp == -1:
-            return f"(1/{self.parenthesize(base, PRECEDENCE['Mul'] + 1)})"
-        return super()._print_Pow(expr)
+        return small_integer_power(self, expr) or super()._print_Pow(expr)
 
 
 def matlab_code(expr) -> str:
