@@ -106,6 +106,11 @@ STRUCTS = {
         ("status", "int *", "out: per run"),
         ("failed_at", "long *", "out: per run (-1 ok)"),
     ],
+    # The emulated HIL board's sample (templates/board_step.c.j2, fivebar.runtime.quarc.plant).
+    "board_io": [
+        ("ao", "const double *", "the analog outputs the card drives (B x 2, V), before the DAC"),
+        ("counts", "long *", "out: encoder counts since the start pose (B x 2)"),
+    ],
 }
 
 #: entry point (after the prefix) -> (return type, [(argument, struct name or C type)])
@@ -116,6 +121,8 @@ ENTRY_POINTS = {
                          ("record", "run_log")]),
     "rig_run_lanes": ("long", [("B", "long"), ("cfg", "rig_config"), ("io", "rig_io"), ("ctl", "controller"),
                                ("record", "run_log")]),
+    "board_sample": ("long", [("B", "long"), ("cfg", "rig_config"), ("io", "rig_io"), ("board", "board_io"),
+                              ("n_samples", "long")]),
 }
 
 _SCALARS = {"double", "int", "long"}

@@ -46,6 +46,9 @@ INFINITE = 0x7FFFFFFF
 TIMINGS = ("auto", "lockstep", "realtime")
 _WRAP = 1 << 24
 _HALF = 1 << 23
+_JOINTS = [0, 1]  # the encoder channels of joints 11 and 21
+#: No buffer checked yet (the lean path's caches: never a client's buffer, not even None).
+NO_BUFFER = object()
 #: One lock for every emulated board of the process (HIL calls and plant clocks).
 LOCK = threading.RLock()
 #: Signalled when a task's samples or state change (a blocking call waits on it).
@@ -58,7 +61,8 @@ class Task:
     """A reader or writer task of one board (the handle the task functions take)."""
 
     __slots__ = ("board", "writer", "size", "chans", "width", "running", "deleted", "clock", "period", "t0",
-                 "k", "total", "accepted", "buffer", "mode", "overflows", "overflowed", "encoders_only", "__weakref__")
+                 "k", "total", "accepted", "buffer", "mode", "overflows", "overflowed", "encoders_only",
+                 "lean_buffer", "lean_unsigned", "__weakref__")
 
     def __init__(self, board, writer, size, chans):
         self.board, self.writer, self.size, self.chans = board, writer, size, chans
@@ -77,6 +81,9 @@ class Task:
         self.mode = BufferOverflowMode.ERROR_ON_OVERFLOW
         self.overflows = 0
         self.overflowed = False
+        # the client's buffer last checked by the lean one-sample read (hil._one_encoder_sample)
+        self.lean_buffer = NO_BUFFER
+        self.lean_unsigned = False
 
     def due(self) -> float:
         """Plant time of the next sample the clock processes."""
@@ -147,6 +154,10 @@ class BoardState:
         self.options = ""
         self.tasks = []
         self.int_props = {}
+        # the lean path's last checked buffers (hil._seen_channels, _floats, read_encoder)
+        self.lean_channels = {}
+        self.lean_floats = NO_BUFFER
+        self.lean_counts = (NO_BUFFER, False)
         self.events = 0  # task samples latched or consumed, watchdog expiries (the clock's wake-up count)
         # watchdog
         self.wd_timeout = None
@@ -296,6 +307,28 @@ class BoardState:
         else:
             self._latch(task)
 
+    def next_encoders(self, task: Task):
+        """Lockstep, an encoder reader whose buffer is empty: integrate to its next sample and
+        return that sample's counts -- what latching it and reading it back would give, without
+        the round trip through the buffer (None: nothing was latched)."""
+        due = task.t0 + (task.k + 1) * task.period
+        self.anchored = False
+        if len(self.tasks) != 1 or self.wd_deadline <= due:
+            self.advance_to(due)
+            return task.buffer.popleft()[1] if task.buffer else None
+        plant = self.plant
+        if due > plant.t:
+            plant.advance(due - plant.t)
+            plant.t = due
+        self.events += 1
+        task.k += 1
+        channels = task.chans[1]
+        if channels == _JOINTS and self.enc_mode[0] == 4 and self.enc_mode[1] == 4:
+            c0, c1 = plant.counts()
+            off = self.enc_offset
+            return [((c0 + off[0] + _HALF) % _WRAP) - _HALF, ((c1 + off[1] + _HALF) % _WRAP) - _HALF]
+        return self.read_encoders(channels)
+
     # --- tasks -----------------------------------------------------------------------
 
     def _latch(self, task: Task) -> None:
@@ -365,11 +398,11 @@ class BoardState:
     # --- channels --------------------------------------------------------------------
 
     def read_encoders(self, channels) -> list:
-        c0, c1 = self.plant.counts()
+        counts = self.plant.counts()  # joints 11 and 21 on channels 0 and 1; nothing on the others
         out = []
         modes, offsets = self.enc_mode, self.enc_offset
         for c in channels:
-            raw = c0 if c == 0 else c1 if c == 1 else 0
+            raw = counts[c] if c < 2 else 0
             mode = modes[c]
             if mode != 4:
                 raw = raw // (2 if mode == 2 else 4)
@@ -417,7 +450,10 @@ class BoardState:
         for c, v in zip(channels, volts):
             lo, hi = rng[c]
             ao[c] = lo if v < lo else hi if v > hi else v  # the DAC saturates at its range
-        self.apply_outputs()
+        if self.amplifier_enable is None:
+            self.plant.write_volts(ao[0], ao[1])  # every board has analog outputs 0 and 1
+        else:
+            self.apply_outputs()
 
     def apply_outputs(self) -> None:
         ao = self.ao

@@ -197,10 +197,12 @@ def _describe(channels) -> str:
     return f"{channels[0]}-{channels[-1]}" if len(channels) > 2 else ", ".join(map(str, channels))
 
 
-# --- the lean path of the two calls a 1 kHz controller makes per sample -------------------
-# (task_read_encoder of one sample, write_analog): the same checks as the general path for
-# the buffers such controllers pass (contiguous NumPy arrays and array.array); anything
-# else, and every error, goes the general way, which says what is wrong.
+# --- the lean path of the calls a task-paced controller makes per sample ------------------
+# (task_read_encoder of one sample, write_analog, read_encoder): the same checks as the
+# general path for the buffers such controllers pass (contiguous NumPy arrays and
+# array.array), made once per buffer object (its item type cannot change; its contents are
+# read at every call); anything else, and every error, goes the general way, which says
+# what is wrong.
 
 _CHANNELS_SEEN: dict = {}  # (card type, kind, n, format, channel bytes) -> validated channel list
 _INT4 = frozenset("iIlL")
@@ -219,6 +221,9 @@ def _raw(buf):
 
 def _seen_channels(hil, board, channels, n, kind):
     """The validated channels of a buffer validated before (its format and bytes unchanged)."""
+    last = board.lean_channels.get(kind)
+    if last is not None and last[0] is channels and last[1] == n and channels.tobytes() == last[2]:
+        return last[3]  # the same buffer object (an ndarray or array.array) with the same bytes
     raw = _raw(channels)
     if raw is None:
         return None
@@ -229,27 +234,51 @@ def _seen_channels(hil, board, channels, n, kind):
         if len(_CHANNELS_SEEN) > 256:
             _CHANNELS_SEEN.clear()
         _CHANNELS_SEEN[key] = chs
+    board.lean_channels[kind] = (channels, n, raw[1], chs)
     return chs
 
 
-def _floats(buf, n):
-    """``n`` finite float64 values of a contiguous float64 buffer, else None."""
+def _float_buffer(buf, n) -> bool:
+    """True for a contiguous native float64 NumPy array or array('d') of at least ``n`` items."""
     t = type(buf)
     if t is np.ndarray:
-        if (buf.dtype.char != "d" or not buf.dtype.isnative or not buf.flags.c_contiguous or buf.ndim != 1
-                or buf.shape[0] < n):
+        return (buf.dtype.char == "d" and buf.dtype.isnative and buf.flags.c_contiguous and buf.ndim == 1
+                and buf.shape[0] >= n)
+    return t is array.array and buf.typecode == "d" and len(buf) >= n
+
+
+def _floats(board, buf, n):
+    """``n`` finite float64 values of a contiguous float64 buffer, else None."""
+    if buf is not board.lean_floats:
+        if not _float_buffer(buf, n):
             return None
-        values = buf[:n].tolist()
-    elif t is array.array:
-        if buf.typecode != "d" or len(buf) < n:
+        board.lean_floats = buf
+    values = buf.tolist()
+    if len(values) != n:
+        if len(values) < n:
             return None
-        values = buf.tolist()[:n]
-    else:
-        return None
+        values = values[:n]
     for v in values:
         if not _isfinite(v):
             return None
     return values
+
+
+def _encoder_buffer(buffer, width):
+    """Whether ``buffer`` holds unsigned items (True/False) when it is a contiguous, writable
+    4-byte integer NumPy array or array.array of at least ``width`` items, else None."""
+    t = type(buffer)
+    if t is np.ndarray:
+        if (buffer.dtype.char not in _INT4 or buffer.dtype.itemsize != 4 or not buffer.dtype.isnative
+                or not buffer.flags.c_contiguous
+                or not buffer.flags.writeable or buffer.ndim != 1 or buffer.shape[0] < width):
+            return None
+        return buffer.dtype.kind == "u"
+    if t is array.array:
+        if buffer.typecode not in _INT4 or buffer.itemsize != 4 or len(buffer) < width:
+            return None
+        return buffer.typecode in "IL"
+    return None
 
 
 def _one_encoder_sample(task, buffer):
@@ -257,30 +286,28 @@ def _one_encoder_sample(task, buffer):
     board = task.board
     width = task.encoders_only
     if (not width or task.deleted or not task.running or task.overflowed or not board.open
-            or board.plant.pending or not board.lockstep_now()):
+            or board.plant.pending or not (board.timing == "lockstep" or board.lockstep_now())):
         return None
-    t = type(buffer)
-    if t is np.ndarray:
-        if (buffer.dtype.char not in _INT4 or buffer.dtype.itemsize != 4 or not buffer.dtype.isnative
-                or not buffer.flags.c_contiguous
-                or not buffer.flags.writeable or buffer.ndim != 1 or buffer.shape[0] < width):
+    if buffer is not task.lean_buffer:
+        unsigned = _encoder_buffer(buffer, width)
+        if unsigned is None:
             return None
-    elif t is array.array:
-        if buffer.typecode not in _INT4 or buffer.itemsize != 4 or len(buffer) < width:
-            return None
-    else:
-        return None
+        task.lean_buffer, task.lean_unsigned = buffer, unsigned
     buf = task.buffer
-    if not buf:
+    if buf:
+        counts = buf.popleft()[1]
+    else:
         if task.finished():
             return None
-        board.next_sample(task)
-        if not buf:
+        counts = board.next_encoders(task)
+        if counts is None:
             return None
-    counts = buf.popleft()[1]
-    unsigned = buffer.dtype.kind == "u" if t is np.ndarray else buffer.typecode in "IL"
-    for i, v in enumerate(counts):
-        buffer[i] = v & 0xFFFF_FFFF if unsigned else v
+    if task.lean_unsigned:
+        for i, v in enumerate(counts):
+            buffer[i] = v & 0xFFFF_FFFF
+    else:
+        for i, v in enumerate(counts):
+            buffer[i] = v
     return 1
 
 
@@ -803,9 +830,28 @@ class HIL:
             B.write_ints(mv, [0] * len(chs))  # 0 V, in codes of the card's ADC (assumed two's complement)
 
     def read_encoder(self, channels, num_channels, buffer):
-        board, chs, mv = self._immediate_read("encoder", channels, num_channels, buffer)
-        if chs:
-            B.write_ints(mv, board.read_encoders(chs))
+        with LOCK:
+            board = self._board
+            if board is not None and board.open and type(num_channels) is int and num_channels > 0:
+                chs = _seen_channels(self, board, channels, num_channels, "encoder")
+                if chs is not None and buffer is not None and (buffer is board.lean_counts[0] or (
+                        _encoder_buffer(buffer, num_channels) is not None)):
+                    if buffer is not board.lean_counts[0]:
+                        board.lean_counts = (buffer, _encoder_buffer(buffer, num_channels))
+                    board.sync()
+                    counts = board.read_encoders(chs)
+                    if board.lean_counts[1]:
+                        for i, v in enumerate(counts):
+                            buffer[i] = v & 0xFFFF_FFFF
+                    else:
+                        for i, v in enumerate(counts):
+                            buffer[i] = v
+                    return
+            board, chs, mv = self._immediate_read("encoder", channels, num_channels, buffer)
+            if chs:
+                B.write_ints(mv, board.read_encoders(chs))
+
+    read_encoder.locked = True
 
     def read_digital(self, channels, num_channels, buffer):
         board, chs, mv = self._immediate_read("digital input", channels, num_channels, buffer,
@@ -861,21 +907,25 @@ class HIL:
     # === immediate writes ==============================================================
 
     def write_analog(self, channels, num_channels, buffer):
-        board = self._board
-        if board is not None and board.open and type(num_channels) is int and num_channels > 0:
-            chs = _seen_channels(self, board, channels, num_channels, "analog output")
-            values = None if chs is None else _floats(buffer, num_channels)
-            if values is not None:
-                board.sync()
+        with LOCK:
+            board = self._board
+            if board is not None and board.open and type(num_channels) is int and num_channels > 0:
+                chs = _seen_channels(self, board, channels, num_channels, "analog output")
+                values = None if chs is None else _floats(board, buffer, num_channels)
+                if values is not None:
+                    if board.timing != "lockstep" or board.plant.pending:
+                        board.sync()  # lockstep: the plant does not move here
+                    if not board.wd_expired:
+                        board.write_analog(chs, values)
+                    return
+            board = self._card()
+            chs = self._chans(board, channels, num_channels, "analog output", "channels")
+            if chs:
+                values = self._get_values("analog output", buffer, len(chs), "buffer", False)
                 if not board.wd_expired:
                     board.write_analog(chs, values)
-                return
-        board = self._card()
-        chs = self._chans(board, channels, num_channels, "analog output", "channels")
-        if chs:
-            values = self._get_values("analog output", buffer, len(chs), "buffer", False)
-            if not board.wd_expired:
-                board.write_analog(chs, values)
+
+    write_analog.locked = True
 
     def write_analog_codes(self, channels, num_channels, buffer):
         board = self._card()
@@ -1204,11 +1254,14 @@ class HIL:
 
     def task_read_encoder(self, task, num_samples, buffer) -> int:
         """Read ``num_samples`` samples, sample-major; blocks; fewer (down to 0) once the task is done."""
-        if type(num_samples) is int and num_samples == 1 and type(task) is Task:
-            got = _one_encoder_sample(task, buffer)
-            if got is not None:
-                return got
-        return self._task_read_one(task, num_samples, buffer, 1, "encoder")
+        with LOCK:
+            if num_samples == 1 and type(num_samples) is int and type(task) is Task:
+                got = _one_encoder_sample(task, buffer)
+                if got is not None:
+                    return got
+            return self._task_read_one(task, num_samples, buffer, 1, "encoder")
+
+    task_read_encoder.locked = True
 
     def task_read_digital(self, task, num_samples, buffer) -> int:
         return self._task_read_one(task, num_samples, buffer, 2, "digital input")
@@ -1385,7 +1438,8 @@ def _make_plant():
 _ = BufferOverflowMode
 
 for _name, _fn in list(vars(HIL).items()):
-    if not _name.startswith("_") and callable(_fn) and not isinstance(_fn, (staticmethod, type)):
+    if (not _name.startswith("_") and callable(_fn) and not isinstance(_fn, (staticmethod, type))
+            and not getattr(_fn, "locked", False)):  # the lean ones take the lock themselves
         setattr(HIL, _name, _locked(_fn))
 HIL.close_all = staticmethod(_locked(HIL.close_all))
 del _name, _fn
