@@ -8,8 +8,8 @@ Measured here, never in the unit tests (issue 8's targets in brackets):
   rig with friction and sticking -- one run and a batch of 64 [>= 300x real time for one
   run, >= 1000x per run for 64];
 - ``thesis_loop_ideal``: ``ideal_pid`` over 3 s at 0.1 ms [>= 300x];
-- ``thesis_loop_hil``: the same PID through the emulated HIL board in lockstep, one
-  ``task_read_encoder`` and one ``write_analog`` per sample [>= 20x];
+- ``thesis_loop_hil``: the same PID through the emulated HIL board in lockstep and auto, one
+  ``task_read_encoder`` and one ``write_analog`` per sample [>= 50x, runs identical];
 - ``forward_dynamics_batch`` [C <= 30 ns/state], ``single_call`` [<= 3 us],
   ``operations`` (after CSE, from generated/opcount.md) [<= 200], ``regenerate`` [<= 5 s],
   ``tuning_time`` (Ziegler-Nichols on both joints and the ITAE fine tuning of the demo)
@@ -115,41 +115,21 @@ def thesis_loop_ideal():
 
 @benchmark
 def thesis_loop_hil():
-    """The thesis's PID through the emulated Q4 in lockstep: one task read, one analog write
-    per 1 kHz sample, the rig at 0.1 ms substeps (as examples/hil_position_control.py)."""
-    from fivebar.runtime import quarc
+    """The thesis's PID through the emulated Q4 (fivebar.runtime.quarc.timing.thesis_loop: one
+    task_read_encoder and one write_analog per 1 kHz sample, the rig's RK4 at 0.1 ms), in
+    lockstep and in auto, best of 5 runs each [>= 50x real time], every run's counts identical."""
+    from fivebar.runtime.quarc import timing
     samples = 3000
-    quarc.configure(timing="lockstep", substeps=10)
-    card = quarc.HIL("q4", "0")
-    try:
-        ch = np.array([0, 1], dtype=np.uint32)
-        counts = np.zeros(2, dtype=np.int32)
-        volts = np.zeros(2)
-        # The client of examples/hil_position_control.py: Table 13's PID in plain floats.
-        import math
-        cpr = card.rig.counts_per_rev
-        zero = [float(z) for z in card.rig.zero]
-        target = [math.radians(120.0), math.radians(60.0)]
-        kp, kd, ktt, dt = (1.7, 2.3), (0.1, 0.1), card.rig.ktt, 1e-3
-        previous = None
-        task = card.task_create_encoder_reader(100, ch, 2)
-        card.task_start(task, quarc.Clock.HARDWARE_CLOCK_0, 1000.0, samples)
-        t = time.perf_counter()
-        while card.task_read_encoder(task, 1, counts) > 0:
-            err = [target[j] - (zero[j] + counts[j] * (2 * math.pi / cpr)) for j in range(2)]
-            previous = previous or err
-            for j in range(2):
-                u = kp[j] * err[j] + kd[j] * (err[j] - previous[j]) / dt
-                volts[j] = max(-10.0, min(10.0, u * ktt))
-            previous = err
-            card.write_analog(ch, 2, volts)
-        seconds = time.perf_counter() - t
-        card.task_delete(task)
-    finally:
-        card.close()
-        quarc.configure()
-    factor = round(samples * 1e-3 / seconds, 1)
-    return {"real_time_factor": factor, "samples": samples, "target": 20, "ok": factor >= 20}
+    rows = {mode: timing.lockstep(samples, 5, mode) for mode in ("lockstep", "auto")}
+    result = {"samples": samples, "substeps": timing.THESIS_SUBSTEPS, "target": 50}
+    for mode, row in rows.items():
+        prefix = "" if mode == "lockstep" else "auto_"
+        result[prefix + "real_time_factor"] = row["real_time_factor_wall"]
+        result[prefix + "real_time_factor_cpu"] = row["real_time_factor_cpu"]
+        result[prefix + "us_per_sample"] = row["us_per_sample_wall"]
+    result["identical_runs"] = all(row["identical_runs"] for row in rows.values())
+    result["ok"] = result["identical_runs"] and all(row["real_time_factor_wall"] >= 50 for row in rows.values())
+    return result
 
 
 @benchmark

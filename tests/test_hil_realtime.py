@@ -89,7 +89,7 @@ def test_lockstep_and_auto_runs_are_identical_run_to_run():
 
 def test_the_robot_stays_where_it_is_across_a_close_and_reopen():
     with card(timing="lockstep") as c:
-        timing._thesis_loop(c, 300)
+        timing.thesis_loop(c, 300)
         q, counts = c.rig.q.copy(), np.zeros(2, np.int32)
         c.read_encoder(CH, 2, counts)
         c.set_encoder_counts(CH, 2, np.array([7, -7], np.int32))

@@ -158,6 +158,8 @@ class BoardState:
         self.lean_channels = {}
         self.lean_floats = NO_BUFFER
         self.lean_counts = (NO_BUFFER, False)
+        # write_analog's last checked call: (channels, buffer, num_channels, channel bytes, channels read)
+        self.lean_ao = (NO_BUFFER, NO_BUFFER, -1, b"", [])
         self.events = 0  # task samples latched or consumed, watchdog expiries (the clock's wake-up count)
         # watchdog
         self.wd_timeout = None
@@ -447,11 +449,19 @@ class BoardState:
     def write_analog(self, channels, volts) -> None:
         rng = self.ao_range
         ao = self.ao
-        for c, v in zip(channels, volts):
-            lo, hi = rng[c]
-            ao[c] = lo if v < lo else hi if v > hi else v  # the DAC saturates at its range
+        if channels == _JOINTS:  # the two drives (every board has analog outputs 0 and 1)
+            v0, v1 = volts
+            lo, hi = rng[0]
+            ao[0] = v0 = v0 if lo <= v0 <= hi else lo if v0 < lo else hi  # the DAC saturates at its range
+            lo, hi = rng[1]
+            ao[1] = v1 = v1 if lo <= v1 <= hi else lo if v1 < lo else hi
+        else:
+            for c, v in zip(channels, volts):
+                lo, hi = rng[c]
+                ao[c] = v if lo <= v <= hi else lo if v < lo else hi
+            v0, v1 = ao[0], ao[1]
         if self.amplifier_enable is None:
-            self.plant.write_volts(ao[0], ao[1])  # every board has analog outputs 0 and 1
+            self.plant.write_volts(v0, v1)
         else:
             self.apply_outputs()
 

@@ -909,10 +909,29 @@ class HIL:
     def write_analog(self, channels, num_channels, buffer):
         with LOCK:
             board = self._board
+            if board is not None and board.open:
+                last = board.lean_ao
+                if (channels is last[0] and buffer is last[1] and num_channels == last[2]
+                        and type(num_channels) is int and channels.tobytes() == last[3]):
+                    # The lean path, its checks made: the channel and value buffers of the last
+                    # call (the same objects, the same channel bytes); only the values are new.
+                    values = buffer.tolist()
+                    if len(values) != num_channels:
+                        values = values[:num_channels]
+                    for v in values:
+                        if not _isfinite(v):
+                            break
+                    else:
+                        if board.timing != "lockstep" or board.plant.pending:
+                            board.sync()  # lockstep: the plant does not move here
+                        if not board.wd_expired:
+                            board.write_analog(last[4], values)
+                        return
             if board is not None and board.open and type(num_channels) is int and num_channels > 0:
                 chs = _seen_channels(self, board, channels, num_channels, "analog output")
                 values = None if chs is None else _floats(board, buffer, num_channels)
                 if values is not None:
+                    board.lean_ao = (channels, buffer, num_channels, channels.tobytes(), chs)
                     if board.timing != "lockstep" or board.plant.pending:
                         board.sync()  # lockstep: the plant does not move here
                     if not board.wd_expired:
@@ -1255,7 +1274,29 @@ class HIL:
     def task_read_encoder(self, task, num_samples, buffer) -> int:
         """Read ``num_samples`` samples, sample-major; blocks; fewer (down to 0) once the task is done."""
         with LOCK:
-            if num_samples == 1 and type(num_samples) is int and type(task) is Task:
+            if num_samples == 1 and type(task) is Task and type(num_samples) is int:
+                board = task.board
+                if (buffer is task.lean_buffer and task.running and not task.overflowed and not task.deleted
+                        and board.open and board.timing != "realtime" and board.plant.pending is None):
+                    # The lean path, its checks made (see _one_encoder_sample): a running reader of
+                    # encoders alone, read into the buffer it was read into before, the plant
+                    # stepped by the read (lockstep, or auto with this task running).
+                    buf = task.buffer
+                    if buf:
+                        counts = buf.popleft()[1]
+                    elif task.total == INFINITE or task.k < task.total:
+                        counts = board.next_encoders(task)
+                    else:
+                        counts = None
+                    if counts is not None:
+                        if task.lean_unsigned:
+                            counts = [v & 0xFFFF_FFFF for v in counts]
+                        if len(counts) == 2:
+                            buffer[0], buffer[1] = counts
+                        else:
+                            for i, v in enumerate(counts):
+                                buffer[i] = v
+                        return 1
                 got = _one_encoder_sample(task, buffer)
                 if got is not None:
                     return got

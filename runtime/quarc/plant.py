@@ -89,7 +89,6 @@ class Plant:
         self._seen = _hits(rig)
         self._fast = board_sample_for(rig)
         self._verify = False
-        self._volts = [0.0, 0.0] if self._fast is None else self._fast.ao.tolist()[:2]
         self._seen_counts = self._fast is not None  # the binding's counts are the rig's
 
     # --- time ------------------------------------------------------------------------
@@ -127,7 +126,7 @@ class Plant:
         if fast.bound_to(self._rig):
             fast.load()
         else:
-            volts = self._volts
+            volts = fast.ao[:2].tolist()  # the outputs last written
             self._fast = fast = board_sample_for(self._rig)
             if fast is not None:
                 fast.ao[0], fast.ao[1] = volts
@@ -194,7 +193,6 @@ class Plant:
             ao = fast.ao
             ao[0] = v0
             ao[1] = v1
-            self._volts = [v0, v1]
             return
         if v0 == self._last_volts[0] and v1 == self._last_volts[1] and self._rig.volts is self._rig_volts:
             return

@@ -7,6 +7,7 @@ tests: nothing here asserts.
 """
 from __future__ import annotations
 
+import math
 import os
 import statistics
 import time
@@ -228,19 +229,33 @@ def writer_underflows(samples: int = 1000, stall: float = 0.0, buffer: int = 100
             "underflow_errors": errors}
 
 
-def _thesis_loop(card, samples: int):
-    """The thesis's loop shape through the card: a 1 kHz reader, P on both joints, two outputs."""
+#: The thesis loop's rig: RK4 at 0.1 ms (10 substeps of the 1 kHz sample), as the rig benches run it.
+THESIS_SUBSTEPS = 10
+
+
+def thesis_loop(card, samples: int) -> list:
+    """The thesis's loop shape through the card, as examples/hil_position_control.py writes it:
+    a 1 kHz encoder-reader task read one sample at a time, Table 13's Kp and Kd on both joints
+    in plain floats (calibration pose to 120 deg, 60 deg), motor torque to volts by Table 9's
+    K_tt, two analog outputs written per sample. Returns the counts read, sample by sample."""
     counts = np.zeros(2, np.int32)
     volts = np.zeros(2)
-    log = np.empty((samples, 2), np.int32)
+    log = []
+    rig = card.rig
+    cpr, ktt, zero = rig.counts_per_rev, rig.ktt, [float(z) for z in rig.zero]
+    target = [math.radians(120.0), math.radians(60.0)]
+    kp, kd, dt = (1.7, 2.3), (0.1, 0.1), 1e-3
+    previous = None
     task = card.task_create_encoder_reader(100, CH, 2)
     card.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, samples)
-    k = 0
     while card.task_read_encoder(task, 1, counts) > 0:
-        log[k] = counts
-        k += 1
-        volts[0] = 1e-2 * (-400 - counts[0])  # psi11 to about 115 deg, psi21 to about 56 deg
-        volts[1] = 1e-2 * (300 - counts[1])
+        log.append(counts.tolist())
+        err = [target[j] - (zero[j] + counts[j] * (2 * math.pi / cpr)) for j in range(2)]
+        previous = previous or err
+        for j in range(2):
+            u = kp[j] * err[j] + kd[j] * (err[j] - previous[j]) / dt
+            volts[j] = max(-10.0, min(10.0, u * ktt))
+        previous = err
         card.write_analog(CH, 2, volts)
     card.task_delete(task)
     return log
@@ -251,15 +266,15 @@ def lockstep(samples: int = 3000, repeats: int = 3, timing: str = "lockstep") ->
     wall and the client thread's CPU time) and whether repeated runs log identical counts."""
     logs, wall, cpu = [], [], []
     for _ in range(repeats):
-        with _Card(timing=timing) as card:
+        with _Card(timing=timing, substeps=THESIS_SUBSTEPS) as card:
             w, c = time.perf_counter(), time.thread_time()
-            logs.append(_thesis_loop(card, samples))
+            logs.append(thesis_loop(card, samples))
             wall.append(time.perf_counter() - w)
             cpu.append(time.thread_time() - c)
-    identical = all(np.array_equal(logs[0], other) for other in logs[1:])
-    return {"timing": timing, "samples": samples, "repeats": repeats,
+    identical = all(other == logs[0] for other in logs[1:])
+    return {"timing": timing, "samples": samples, "repeats": repeats, "substeps": THESIS_SUBSTEPS,
             "real_time_factor_wall": round(samples / 1000.0 / min(wall), 1),
             "real_time_factor_cpu": round(samples / 1000.0 / min(cpu), 1),
             "us_per_sample_wall": round(min(wall) / samples * 1e6, 1),
             "median_wall_factor": round(samples / 1000.0 / statistics.median(wall), 1),
-            "identical_runs": bool(identical), "moved_counts": logs[0][-1].tolist()}
+            "identical_runs": bool(identical), "moved_counts": logs[0][-1]}
