@@ -1,0 +1,156 @@
+"""The board's plant in one C call per sample (board_sample) and the HIL calls' lean paths (#17).
+
+board_sample (templates/board_step.c.j2) is held to the rig's own three steps -- the DAC of
+Rig.write_volts (Python), Rig.step (the loop's rig_step), Rig.encoder_counts (Python) --
+bit for bit, sample by sample, through free motion, the DAC's saturation and a stop. The lean
+paths of task_read_encoder / write_analog / read_encoder are held to the general paths they
+shortcut (buffers the lean path does not take go the general way) and must notice what a
+client changes between two calls.
+"""
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from conftest_hil import card, raises_code
+from fivebar.runtime import quarc
+from fivebar.runtime.quarc import Clock, PlantStopWarning
+from fivebar.runtime.quarc.boardsample import BoardSample, board_sample_for
+from fivebar.runtime.rig import Rig
+from fivebar.runtime.robot import Robot
+
+CH = np.array([0, 1], dtype=np.uint32)
+
+
+def _voltages(n, seed=3):
+    """A drive sequence: free motion, beyond the DAC's +-10 V, at rest, then pushed into the joint ranges."""
+    rng = np.random.default_rng(seed)
+    v = np.repeat(rng.uniform(-12.0, 12.0, size=(n // 20, 2)), 20, axis=0)
+    v[n // 4: n // 4 + 30] = 0.0
+    v[-n // 4:] = (9.0, -9.0)
+    return v
+
+
+@pytest.mark.parametrize("substeps", [1, 4])
+def test_board_sample_is_the_rigs_dac_step_and_counts_bit_for_bit(substeps):
+    robot = Robot.default(backend="c")
+    limits = np.array(quarc.ASSUMED_JOINT_LIMITS)
+    ref, rig = (Rig(robot, substeps=substeps) for _ in range(2))
+    ref.joint_limits, rig.joint_limits = limits, limits.copy()
+    call = BoardSample(rig, rig._engine)
+    volts = _voltages(600)
+    saturated = 0
+    for k, v in enumerate(volts):
+        ref.write_volts(np.array(v))
+        ref.step(1)
+        want = ref.encoder_counts().tolist()
+        call.ao[:] = v
+        hits = call.call(1)
+        assert rig.q.tolist() == ref.q.tolist() and rig.qd.tolist() == ref.qd.tolist(), k
+        assert rig.volts.tolist() == ref.volts.tolist(), k
+        assert call.counts.tolist() == want, k
+        assert hits == int(ref.stop_hits), k
+        saturated += bool(np.abs(ref.volts).max() > 9.99)
+    assert int(ref.stop_hits) > 0 and saturated > 0  # the run met a stop and the DAC's limit
+    call.store()
+    assert rig.stuck.tolist() == ref.stuck.tolist() and rig.t == pytest.approx(ref.t)
+
+
+def test_several_samples_in_one_call_are_the_same_as_one_at_a_time():
+    robot = Robot.default(backend="c")
+    one, many = Rig(robot), Rig(robot)
+    a, b = BoardSample(one, one._engine), BoardSample(many, many._engine)
+    a.ao[:] = b.ao[:] = (3.0, -1.5)
+    for _ in range(25):
+        a.call(1)
+    b.call(25)
+    assert one.q.tolist() == many.q.tolist() and a.counts.tolist() == b.counts.tolist()
+
+
+def test_a_rig_without_the_c_loop_takes_the_rigs_own_path():
+    rig = Rig(Robot.default(backend="c"), engine="numpy")
+    assert board_sample_for(rig) is None
+    with card(timing="lockstep", engine="numpy") as c:
+        assert c.plant._fast is None
+        task = c.task_create_encoder_reader(10, CH, 2)
+        c.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, 50)
+        counts = np.zeros(2, np.int32)
+        while c.task_read_encoder(task, 1, counts) > 0:
+            c.write_analog(CH, 2, np.array([2.0, 2.0]))
+        assert counts.tolist() == c.rig.encoder_counts().tolist() != [0, 0]
+
+
+def test_the_rig_handed_out_is_up_to_date_and_changes_to_it_are_seen():
+    with card(timing="lockstep") as c:
+        c.write_analog(CH, 2, np.array([3.3, -2.2]))
+        lsb = c.rig.dac_lsb  # the DAC output of what was written, before any sample
+        assert c.rig.volts.tolist() == [round(3.3 / lsb) * lsb, round(-2.2 / lsb) * lsb]
+        task = c.task_create_encoder_reader(10, CH, 2)
+        c.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, 400)
+        counts = np.zeros(2, np.int32)
+        for _ in range(50):
+            c.task_read_encoder(task, 1, counts)
+        rig = c.rig
+        assert counts.tolist() == rig.encoder_counts().tolist()
+        rig.q = np.array([math.radians(120.0), math.radians(60.0)])  # moved by hand, a new array
+        c.write_analog(CH, 2, np.zeros(2))
+        c.task_read_encoder(task, 1, counts)
+        assert counts.tolist() == c.rig.encoder_counts().tolist()
+        assert abs(counts[0]) > 100  # the counts follow the new pose
+        c.rig.joint_limits = np.radians([[100.0, 125.0], [0.0, 180.0]])  # narrower, a new array
+        c.write_analog(CH, 2, np.array([8.0, 0.0]))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PlantStopWarning)
+            for _ in range(300):
+                c.task_read_encoder(task, 1, counts)
+        assert c.rig.q[0] == pytest.approx(math.radians(125.0), abs=1e-12)  # held at the new range
+
+
+def _loop(c, counts, volts, chans=CH, samples=600):
+    task = c.task_create_encoder_reader(100, chans, 2)
+    c.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, samples)
+    log = []
+    while c.task_read_encoder(task, 1, counts) > 0:
+        flat = np.asarray(counts).ravel().view(np.int32)  # uint32 buffers: the same bits as int32
+        log.append(flat.tolist())
+        v = np.asarray(volts).reshape(-1)
+        v[0] = 1e-2 * (-400 - int(flat[0]))
+        v[1] = 1e-2 * (300 - int(flat[1]))
+        c.write_analog(chans, 2, volts)
+    c.task_delete(task)
+    return log, c.rig.q.tolist()
+
+
+@pytest.mark.filterwarnings("ignore::fivebar.runtime.quarc.PlantStopWarning")
+def test_the_lean_paths_give_what_the_general_paths_give():
+    with card(timing="lockstep") as c:
+        lean = _loop(c, np.zeros(2, np.int32), np.zeros(2))
+    with card(timing="lockstep") as c:  # 2-D buffers: not the lean path's, the general path reads them
+        general = _loop(c, np.zeros((1, 2), np.int32), np.zeros((1, 2)), chans=np.array([[0, 1]], np.int32))
+    with card(timing="lockstep") as c:  # unsigned counts through the lean path: the same 32 bits
+        unsigned = _loop(c, np.zeros(2, np.uint32), np.zeros(2))
+    assert lean == general == unsigned and lean[0][-1] != [0, 0] and min(min(r) for r in lean[0]) < 0
+
+
+def test_the_lean_paths_see_what_a_client_changes_between_calls():
+    with card(timing="lockstep") as c:
+        ch, volts, counts = CH.copy(), np.array([1.0, -2.0]), np.zeros(2, np.int32)
+        c.write_analog(ch, 2, volts)
+        c.write_analog(ch, 2, volts)  # the lean path from here on
+        ch[0], ch[1] = 1, 0  # the same buffer, other channels
+        c.write_analog(ch, 2, volts)
+        assert c.rig.volts.tolist() == pytest.approx([-2.0, 1.0], abs=0.01)
+        volts[1] = math.nan
+        raises_code(4, c.write_analog, ch, 2, volts)  # INVALID_ARGUMENT, not a NaN on the drive
+        assert c.rig.volts.tolist() == pytest.approx([-2.0, 1.0], abs=0.01)
+        c.write_analog(ch, 1, np.array([0.5]))  # another buffer and count
+        assert c.rig.volts.tolist() == pytest.approx([-2.0, 0.5], abs=0.01)
+        c.read_encoder(ch, 2, counts)
+        c.read_encoder(ch, 2, counts)
+        ch[1] = 9
+        raises_code(124, c.read_encoder, ch, 2, counts)  # INVALID_ENCODER_INPUT_CHANNEL
+        c.set_analog_output_ranges(CH, 2, np.array([-5.0, -5.0]), np.array([5.0, 5.0]))
+        c.write_analog(CH, 2, np.array([8.0, -8.0]))
+        c.write_analog(CH, 2, np.array([8.0, -8.0]))
+        assert c.rig.volts.tolist() == pytest.approx([5.0, -5.0], abs=0.01)  # the new range, lean path too
