@@ -6,7 +6,8 @@
   [1.00x real time, no -111];
 - -111 counts of a reader client that keeps up (0) and one that stalls past its buffer (> 0),
   of a writer shaped like Quanser's example (0) and one that stalls (> 0);
-- the thesis's loop shape through the board in lockstep and auto [>= 50x], run to run identical.
+- the thesis's loop through the board in lockstep and auto [>= 50x], run to run identical, and
+  where its CPU time per sample goes (the board's C call, the client, the board's Python).
 
 Writes the record (default docs/hil_timing.json, which docs/hil.md quotes through
 ``python -m fivebar.runtime.quarc.timingdoc``); also called by ``bench/run.py`` (``hil_timing``).
@@ -21,7 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-from fivebar.runtime.quarc import timing
+from fivebar.runtime.quarc import overhead, timing
 
 ROOT = Path(__file__).resolve().parent.parent
 RECORD = ROOT / "docs" / "hil_timing.json"
@@ -51,6 +52,7 @@ def measure(seconds: float = 60.0, calls: int = 2000) -> dict:
                         "writer_stalls": timing.writer_underflows(2000, stall=0.3, buffer=100)}
     _say("lockstep and auto")
     rec["lockstep"] = {mode: timing.lockstep(3000, 5, mode) for mode in ("lockstep", "auto")}
+    rec["lockstep_breakdown"] = overhead.breakdown(3000, 5)
     rec["machine_after"] = timing.load()
     worst = max(row["p99_us"] for state in ("rest", "moving", "stop") for row in rec["latency"][state].values())
     lo, hi = TARGETS["pacing_real_time_factor"]

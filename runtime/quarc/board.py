@@ -318,15 +318,11 @@ class BoardState:
         if len(self.tasks) != 1 or self.wd_deadline <= due:
             self.advance_to(due)
             return task.buffer.popleft()[1] if task.buffer else None
-        plant = self.plant
-        if due > plant.t:
-            plant.advance(due - plant.t)
-            plant.t = due
+        c0, c1 = self.plant.sample_to(due)
         self.events += 1
         task.k += 1
         channels = task.chans[1]
         if channels == _JOINTS and self.enc_mode[0] == 4 and self.enc_mode[1] == 4:
-            c0, c1 = plant.counts()
             off = self.enc_offset
             return [((c0 + off[0] + _HALF) % _WRAP) - _HALF, ((c1 + off[1] + _HALF) % _WRAP) - _HALF]
         return self.read_encoders(channels)

@@ -46,6 +46,11 @@ class Board:
     options: tuple = field(default=())
 
 
+#: The cards' USB vendor ID as the emulator reports it (IntegerProperty.VENDOR_ID). An assumption,
+#: as are the product IDs below: no public source gives Quanser's real ones (docs/hil.md,
+#: "The Q8-USB's vendor and product IDs", says where we looked); 0x5143 is "QC" in ASCII.
+VENDOR_ID = 0x5143
+
 BOARDS = {
     "q4": Board("q4", "Q4", analog_inputs=4, analog_outputs=4, encoders=4, digital=16, pwm_outputs=0,
                 hardware_clocks=2, clock_max_hz=(100_000.0, 100_000.0),

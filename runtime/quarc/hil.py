@@ -21,7 +21,7 @@ from fivebar.contract import ASSUMED_JOINT_LIMITS  # the board's stops when the 
 from ..errors import FivebarError
 from . import buffers as B
 from .board import INFINITE, LOCK, TIMINGS, WAKE, BoardState, Task, check_open
-from .boards import BOARDS, board_names
+from .boards import BOARDS, VENDOR_ID, board_names
 from .enumerations import BufferOverflowMode, DigitalState, IntegerProperty, StringProperty
 from .errors import ErrorCode as E
 from .errors import HILError
@@ -714,7 +714,7 @@ class HIL:
     def _int_property(self, board, code):
         spec = board.spec
         table = {
-            IntegerProperty.VENDOR_ID: 0x5143, IntegerProperty.PRODUCT_ID: spec.product_id,
+            IntegerProperty.VENDOR_ID: VENDOR_ID, IntegerProperty.PRODUCT_ID: spec.product_id,
             IntegerProperty.SUBVENDOR_ID: 0, IntegerProperty.SUBPRODUCT_ID: 0,
             IntegerProperty.MAJOR_VERSION: _EMULATOR_VERSION[0], IntegerProperty.MINOR_VERSION: _EMULATOR_VERSION[1],
             IntegerProperty.BUILD: _EMULATOR_VERSION[3], IntegerProperty.REVISION: _EMULATOR_VERSION[2],

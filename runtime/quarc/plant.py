@@ -118,6 +118,27 @@ class Plant:
             hits = self._short_step(rest)
         self._count(hits)
 
+    def sample_to(self, t: float) -> list:
+        """Advance to plant time ``t`` (lockstep: a task's next sample) and return the encoder counts
+        there -- :meth:`advance` and :meth:`counts` in one, the C call alone when ``t`` is one rig
+        sample ahead (a 1 kHz task on the 1 kHz rig, the common case)."""
+        now = self.t
+        if t > now:
+            fast = self._fast
+            if fast is not None and not self._verify and -1e-9 < (t - now) * self.fs - 1.0 < 1e-9:
+                hits = fast.fn(*fast.head, 1)
+                fast.rig.t += fast.dt
+                self.t = t
+                self._seen_counts = True
+                if hits == self._seen:
+                    self.held = False
+                else:
+                    self._count(hits)
+                return fast.counts.tolist()
+            self.advance(t - now)
+            self.t = t
+        return self.counts()
+
     def _check(self) -> None:
         """After the rig was looked at from outside: bind again if its arrays or settings changed,
         else take its ``stuck`` flags."""

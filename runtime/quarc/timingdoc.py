@@ -68,13 +68,22 @@ def render(rec: dict) -> str:
               f"buffer {o['writer_keeps_up']['buffer_samples']} | {o['writer_keeps_up']['underflow_errors']} |",
               f"| writer that stops writing {o['writer_stalls']['stall_s']:g} s halfway, buffer "
               f"{o['writer_stalls']['buffer_samples']} | {o['writer_stalls']['underflow_errors']} |",
-              "", "The thesis's loop shape through the board (1 kHz reader, P on both joints, two outputs; "
-                  "best of the repeats):", "",
+              "", "The thesis's loop through the board (`timing.thesis_loop`: a 1 kHz encoder reader read one "
+                  "sample at a time, Table 13's Kp and Kd on both joints, two outputs written per sample; the rig at "
+                  f"RK4 {1.0 / next(iter(rec['lockstep'].values())).get('substeps', 2):g} ms per substep of the 1 ms "
+                  "sample; best of the repeats; `bench/run.py --only thesis_loop_hil` measures the same):", "",
               "| timing | real-time factor (wall) | (client thread's CPU time) | us per sample (wall) | runs identical |",
               "| --- | --- | --- | --- | --- |"]
     for mode, r in rec["lockstep"].items():
         lines.append(f"| `{mode}` | {r['real_time_factor_wall']:g}x | {r['real_time_factor_cpu']:g}x | "
                      f"{r['us_per_sample_wall']:g} | {'yes' if r['identical_runs'] else 'no'} ({r['repeats']} runs) |")
+    b = rec.get("lockstep_breakdown")
+    if b:
+        lines += ["", f"Where the client thread's CPU time per sample goes in `lockstep` "
+                      f"(`python -m fivebar.runtime.quarc.overhead`): {b['total_us']:.1f} us in all -- the board's C call "
+                      f"(DAC, {b['substeps']} RK4 substeps, counts) {b['c_call_us']:.1f} us, the client's own arithmetic "
+                      f"{b['client_us']:.1f} us, the board's Python (the two HIL calls, the task's clock, the lock) "
+                      f"{b['board_python_us']:.1f} us."]
     lines += ["", f"Target >= {rec['targets']['lockstep_real_time_factor']:g}x. Targets met: "
                   + ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in rec["ok"].items()) + "."]
     return "\n".join(lines)
