@@ -154,3 +154,45 @@ def test_the_lean_paths_see_what_a_client_changes_between_calls():
         c.write_analog(CH, 2, np.array([8.0, -8.0]))
         c.write_analog(CH, 2, np.array([8.0, -8.0]))
         assert c.rig.volts.tolist() == pytest.approx([5.0, -5.0], abs=0.01)  # the new range, lean path too
+
+
+def _composite(c, bufs, samples=300, two_d=False):
+    ai, enc, di, oi = (np.array(x, np.uint32) for x in ([0, 1], [0, 1], [0, 1, 2], [14000, 14001]))
+    c.set_digital_directions(None, 0, np.array([1], np.uint32), 1)
+    c.write_digital(np.array([1], np.uint32), 1, np.array([1], np.int8))
+    task = c.task_create_reader(100, ai, 2, enc, 2, di, 3, oi, 2)
+    c.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, samples)
+    log = []
+    volts = np.zeros((1, 2)) if two_d else np.zeros(2)
+    while c.task_read(task, 1, *bufs) > 0:
+        a, e, d, o = (np.asarray(b).ravel() for b in bufs)
+        log.append([a.tolist(), e.view(np.int32).tolist(), [bool(x) for x in d], o.tolist()])
+        volts.reshape(-1)[:] = (1e-2 * (-300 - int(e.view(np.int32)[0])), 1e-2 * (200 - int(e.view(np.int32)[1])))
+        c.write(CH, 2, None, 0, None, 0, None, 0, volts, None, None, None)
+    return log
+
+
+def test_the_lean_composite_read_and_write_give_what_the_general_paths_give():
+    with card("q8_usb", timing="lockstep") as c:
+        lean = _composite(c, (np.zeros(2), np.zeros(2, np.int32), np.zeros(3, np.bool_), np.zeros(2)))
+    with card("q8_usb", timing="lockstep") as c:
+        general = _composite(c, (np.zeros((1, 2)), np.zeros((1, 2), np.int32), np.zeros((1, 3), np.int8),
+                                 np.zeros((1, 2))), two_d=True)
+    with card("q8_usb", timing="lockstep") as c:  # array.array buffers, unsigned counts: the lean path too
+        import array
+        arrays = _composite(c, (array.array("d", [0.0] * 2), np.zeros(2, np.uint32), array.array("b", [0] * 3),
+                                array.array("d", [0.0] * 2)))
+    assert lean == general == arrays
+    assert lean[-1][1] != [0, 0] and lean[-1][2] == [False, True, False] and any(r[3] != [0.0, 0.0] for r in lean)
+
+
+def test_an_analog_write_through_write_is_checked_as_write_analog():
+    with card(timing="lockstep") as c:
+        volts = np.array([1.0, 2.0])
+        for _ in range(2):
+            c.write(CH, 2, None, 0, None, 0, None, 0, volts, None, None, None)
+        assert c.rig.volts.tolist() == pytest.approx([1.0, 2.0], abs=0.01)
+        volts[0] = math.inf
+        raises_code(4, c.write, CH, 2, None, 0, None, 0, None, 0, volts, None, None, None)
+        raises_code(164, c.write, CH, 2, None, 0, None, 0, None, 0, None, None, None, None)  # MISSING_ANALOG_OUTPUT_BUFFER
+        assert c.rig.volts.tolist() == pytest.approx([1.0, 2.0], abs=0.01)

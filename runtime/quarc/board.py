@@ -62,7 +62,7 @@ class Task:
 
     __slots__ = ("board", "writer", "size", "chans", "width", "running", "deleted", "clock", "period", "t0",
                  "k", "total", "accepted", "buffer", "mode", "overflows", "overflowed", "encoders_only",
-                 "lean_buffer", "lean_unsigned", "__weakref__")
+                 "lean_buffer", "lean_unsigned", "lean_plan", "__weakref__")
 
     def __init__(self, board, writer, size, chans):
         self.board, self.writer, self.size, self.chans = board, writer, size, chans
@@ -84,6 +84,7 @@ class Task:
         # the client's buffer last checked by the lean one-sample read (hil._one_encoder_sample)
         self.lean_buffer = NO_BUFFER
         self.lean_unsigned = False
+        self.lean_plan = None  # hil._one_sample: the four buffers last read into and how
 
     def due(self) -> float:
         """Plant time of the next sample the clock processes."""

@@ -311,6 +311,99 @@ def _one_encoder_sample(task, buffer):
     return 1
 
 
+def _lean_analog_write(hil, board, channels, num_channels, buffer) -> bool:
+    """write_analog's lean path on an open board: True when it wrote (or held, under an expired
+    watchdog) the values; False: the general path decides (first call with these buffers, another
+    buffer kind, a non-finite value, an error)."""
+    last = board.lean_ao
+    if (channels is last[0] and buffer is last[1] and num_channels == last[2]
+            and type(num_channels) is int and channels.tobytes() == last[3]):
+        # the channel and value buffers of the last call (the same objects, the same channel
+        # bytes): only the values are new
+        values = buffer.tolist()
+        if len(values) != num_channels:
+            values = values[:num_channels]
+        for v in values:
+            if not _isfinite(v):
+                return False
+        chs = last[4]
+    elif type(num_channels) is int and num_channels > 0:
+        chs = _seen_channels(hil, board, channels, num_channels, "analog output")
+        values = None if chs is None else _floats(board, buffer, num_channels)
+        if values is None:
+            return False
+        board.lean_ao = (channels, buffer, num_channels, channels.tobytes(), chs)
+    else:
+        return False
+    if board.timing != "lockstep" or board.plant.pending:
+        board.sync()  # lockstep: the plant does not move here
+    if not board.wd_expired:
+        board.write_analog(chs, values)
+    return True
+
+
+def _sample_writers(task, buffers):
+    """How the lean composite read stores a sample in each of the client's four buffers ("f" floats,
+    "i" / "u" signed / unsigned 4-byte ints, "b" booleans as 0 / 1, None for a kind the task does
+    not read), or None when a buffer is not one the lean path takes (the general path checks it)."""
+    out = []
+    for width, buf, kind in zip(task.width, buffers, "fibf"):
+        if not width:
+            out.append(None)
+            continue
+        t = type(buf)
+        if kind == "i":
+            unsigned = _encoder_buffer(buf, width)
+            if unsigned is None:
+                return None
+            out.append("u" if unsigned else "i")
+            continue
+        if t is np.ndarray:
+            ok = (buf.flags.writeable and buf.flags.c_contiguous and buf.ndim == 1 and buf.shape[0] >= width
+                  and buf.dtype.isnative and (buf.dtype.char == "d" if kind == "f" else buf.dtype.char in "bB?"))
+        elif t is array.array:
+            ok = len(buf) >= width and (buf.typecode == "d" if kind == "f" else buf.typecode in "bB")
+        else:
+            ok = False
+        if not ok:
+            return None
+        out.append(kind)
+    return tuple(out)
+
+
+def _one_sample(task, analog, encoder, digital, other):
+    """One sample of a running lockstep reader task into the client's buffers (task_read);
+    None: the general path decides."""
+    board = task.board
+    if (task.writer or task.deleted or not task.running or task.overflowed or not board.open
+            or board.timing == "realtime" or board.plant.pending is not None):
+        return None
+    plan = task.lean_plan
+    if plan is None or not (plan[0] is analog and plan[1] is encoder and plan[2] is digital and plan[3] is other):
+        writers = _sample_writers(task, (analog, encoder, digital, other))
+        if writers is None:
+            return None
+        task.lean_plan = plan = (analog, encoder, digital, other, writers)
+    buf = task.buffer
+    if not buf:
+        if task.finished():
+            return None
+        board.next_sample(task)
+        if not buf:
+            return None
+    sample = buf.popleft()
+    for values, dest, how in zip(sample, plan[:4], plan[4]):
+        if how is None:
+            continue
+        if how == "u":
+            values = [v & 0xFFFF_FFFF for v in values]
+        elif how == "b":
+            values = [1 if v else 0 for v in values]
+        for i, v in enumerate(values):
+            dest[i] = v
+    return 1
+
+
 class HIL:
     """An emulated Quanser card behind the ``quanser.hardware.HIL`` interface.
 
@@ -909,34 +1002,8 @@ class HIL:
     def write_analog(self, channels, num_channels, buffer):
         with LOCK:
             board = self._board
-            if board is not None and board.open:
-                last = board.lean_ao
-                if (channels is last[0] and buffer is last[1] and num_channels == last[2]
-                        and type(num_channels) is int and channels.tobytes() == last[3]):
-                    # The lean path, its checks made: the channel and value buffers of the last
-                    # call (the same objects, the same channel bytes); only the values are new.
-                    values = buffer.tolist()
-                    if len(values) != num_channels:
-                        values = values[:num_channels]
-                    for v in values:
-                        if not _isfinite(v):
-                            break
-                    else:
-                        if board.timing != "lockstep" or board.plant.pending:
-                            board.sync()  # lockstep: the plant does not move here
-                        if not board.wd_expired:
-                            board.write_analog(last[4], values)
-                        return
-            if board is not None and board.open and type(num_channels) is int and num_channels > 0:
-                chs = _seen_channels(self, board, channels, num_channels, "analog output")
-                values = None if chs is None else _floats(board, buffer, num_channels)
-                if values is not None:
-                    board.lean_ao = (channels, buffer, num_channels, channels.tobytes(), chs)
-                    if board.timing != "lockstep" or board.plant.pending:
-                        board.sync()  # lockstep: the plant does not move here
-                    if not board.wd_expired:
-                        board.write_analog(chs, values)
-                    return
+            if board is not None and board.open and _lean_analog_write(self, board, channels, num_channels, buffer):
+                return
             board = self._card()
             chs = self._chans(board, channels, num_channels, "analog output", "channels")
             if chs:
@@ -987,13 +1054,22 @@ class HIL:
     def write(self, analog_channels, num_analog_channels, pwm_channels, num_pwm_channels,
               digital_channels, num_digital_channels, other_channels, num_other_channels,
               analog_buffer, pwm_buffer, digital_buffer, other_buffer):
-        board = self._card()
-        checked = self._validate_out(board, [
-            ("analog output", analog_channels, num_analog_channels, analog_buffer, "analog_"),
-            ("PWM output", pwm_channels, num_pwm_channels, pwm_buffer, "pwm_"),
-            ("digital output", digital_channels, num_digital_channels, digital_buffer, "digital_"),
-            ("other output", other_channels, num_other_channels, other_buffer, "other_")])
-        self._do_writes(board, checked)
+        with LOCK:
+            board = self._board
+            if (num_pwm_channels == 0 and num_digital_channels == 0 and num_other_channels == 0
+                    and type(num_pwm_channels) is int and type(num_digital_channels) is int
+                    and type(num_other_channels) is int and board is not None and board.open
+                    and _lean_analog_write(self, board, analog_channels, num_analog_channels, analog_buffer)):
+                return  # analog outputs alone (the other groups empty): the lean analog write
+            board = self._card()
+            checked = self._validate_out(board, [
+                ("analog output", analog_channels, num_analog_channels, analog_buffer, "analog_"),
+                ("PWM output", pwm_channels, num_pwm_channels, pwm_buffer, "pwm_"),
+                ("digital output", digital_channels, num_digital_channels, digital_buffer, "digital_"),
+                ("other output", other_channels, num_other_channels, other_buffer, "other_")])
+            self._do_writes(board, checked)
+
+    write.locked = True
 
     def _read_then_write(self, in_kind, out_kind, input_channels, num_input_channels, output_channels,
                          num_output_channels, input_buffer, output_buffer):
@@ -1311,19 +1387,26 @@ class HIL:
         return self._task_read_one(task, num_samples, buffer, 3, "other input")
 
     def task_read(self, task, num_samples, analog_buffer, encoder_buffer, digital_buffer, other_buffer) -> int:
-        task, n = self._reader(task, num_samples)
-        kinds = self._IN_KINDS
-        names = ("analog_buffer", "encoder_buffer", "digital_buffer", "other_buffer")
-        views = [self._buffer(buf, kind, n * w, name, True, True) if w else None
-                 for buf, kind, w, name in zip((analog_buffer, encoder_buffer, digital_buffer, other_buffer), kinds,
-                                               task.width, names)]
-        if task.overflowed:
-            raise HILError(-E.BUFFER_OVERFLOW, "samples were not read in time; the task stopped")
-        samples = self._collect(task, n)
-        for i, (mv, kind, w) in enumerate(zip(views, kinds, task.width)):
-            if w:
-                self._store(mv, kind, samples, i, w)
-        return len(samples)
+        with LOCK:
+            if num_samples == 1 and type(task) is Task and type(num_samples) is int:
+                got = _one_sample(task, analog_buffer, encoder_buffer, digital_buffer, other_buffer)
+                if got is not None:
+                    return got
+            task, n = self._reader(task, num_samples)
+            kinds = self._IN_KINDS
+            names = ("analog_buffer", "encoder_buffer", "digital_buffer", "other_buffer")
+            views = [self._buffer(buf, kind, n * w, name, True, True) if w else None
+                     for buf, kind, w, name in zip((analog_buffer, encoder_buffer, digital_buffer, other_buffer), kinds,
+                                                   task.width, names)]
+            if task.overflowed:
+                raise HILError(-E.BUFFER_OVERFLOW, "samples were not read in time; the task stopped")
+            samples = self._collect(task, n)
+            for i, (mv, kind, w) in enumerate(zip(views, kinds, task.width)):
+                if w:
+                    self._store(mv, kind, samples, i, w)
+            return len(samples)
+
+    task_read.locked = True
 
     # === tasks: writing ================================================================
 
