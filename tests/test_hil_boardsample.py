@@ -196,3 +196,33 @@ def test_an_analog_write_through_write_is_checked_as_write_analog():
         raises_code(4, c.write, CH, 2, None, 0, None, 0, None, 0, volts, None, None, None)
         raises_code(164, c.write, CH, 2, None, 0, None, 0, None, 0, None, None, None, None)  # MISSING_ANALOG_OUTPUT_BUFFER
         assert c.rig.volts.tolist() == pytest.approx([1.0, 2.0], abs=0.01)
+
+
+def _writer_client(c, volts, composite, samples=400):
+    task = c.task_create_analog_writer(20, CH, 2)
+    c.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, samples)
+    counts, log, taken = np.zeros(2, np.int32), [], 0
+    for k in range(samples + 5):  # five more than the task takes: those return 0
+        c.read_encoder(CH, 2, counts)
+        log.append(counts.tolist())
+        volts.reshape(-1)[:] = (3.0 * math.sin(k / 50.0), -2.0)
+        got = c.task_write(task, 1, volts, None, None, None) if composite else c.task_write_analog(task, 1, volts)
+        taken += got
+    return log, taken, c.rig.q.tolist()
+
+
+def test_the_lean_task_write_gives_what_the_general_path_gives():
+    runs = []
+    for volts, composite in ((np.zeros(2), False), (np.zeros(2), True), (np.zeros((1, 2)), False)):
+        with card(timing="lockstep") as c:
+            runs.append(_writer_client(c, volts, composite))
+    assert runs[0] == runs[1] == runs[2] and runs[0][1] == 400 and runs[0][0][-1] != [0, 0]
+    with card(timing="lockstep") as c:
+        task = c.task_create_analog_writer(20, CH, 2)
+        c.task_start(task, Clock.HARDWARE_CLOCK_0, 1000.0, 100)
+        volts = np.array([1.0, 1.0])
+        c.task_write_analog(task, 1, volts)
+        c.task_write_analog(task, 1, volts)  # the lean path from here on
+        raises_code(168, c.task_read_encoder, task, 1, volts)  # READING_FROM_WRITE_ONLY_TASK, as before
+        volts[0] = math.nan
+        raises_code(4, c.task_write_analog, task, 1, volts)

@@ -62,13 +62,15 @@ class Task:
 
     __slots__ = ("board", "writer", "size", "chans", "width", "running", "deleted", "clock", "period", "t0",
                  "k", "total", "accepted", "buffer", "mode", "overflows", "overflowed", "encoders_only",
-                 "lean_buffer", "lean_unsigned", "lean_plan", "__weakref__")
+                 "lean_buffer", "lean_unsigned", "lean_plan", "analog_only", "__weakref__")
 
     def __init__(self, board, writer, size, chans):
         self.board, self.writer, self.size, self.chans = board, writer, size, chans
         self.width = tuple(len(c) for c in chans)  # (analog, encoder|pwm, digital, other)
         # a reader of encoders alone: their number (the lean one-sample read), else 0
         self.encoders_only = self.width[1] if not writer and not (self.width[0] or self.width[2] or self.width[3]) else 0
+        # a writer of analog outputs alone: their number (the lean one-sample write), else 0
+        self.analog_only = self.width[0] if writer and not (self.width[1] or self.width[2] or self.width[3]) else 0
         self.running = False
         self.deleted = False
         self.clock = None

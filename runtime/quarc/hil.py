@@ -404,6 +404,39 @@ def _one_sample(task, analog, encoder, digital, other):
     return 1
 
 
+def _one_write(task, buffer):
+    """One sample into a running lockstep writer of analog outputs alone (task_write_analog,
+    task_write): what _enqueue does for one row, the buffer checked once per object; None: the
+    general path decides."""
+    board = task.board
+    width = task.analog_only
+    if (not width or task.deleted or not task.running or task.overflowed or not board.open
+            or board.timing == "realtime" or board.plant.pending is not None):
+        return None
+    if buffer is not task.lean_buffer:
+        if not _float_buffer(buffer, width):
+            return None
+        task.lean_buffer = buffer
+    values = buffer.tolist()
+    if len(values) != width:
+        values = values[:width]
+    for v in values:
+        if not _isfinite(v):
+            return None
+    if task.total != INFINITE and task.accepted >= task.total:
+        return 0
+    buf = task.buffer
+    while len(buf) >= task.size and task.running and not task.finished():
+        board.next_sample(task)  # the task's clock takes a sample: room for this one
+    if task.overflowed:
+        return None
+    if len(buf) >= task.size:
+        return 0
+    buf.append((values, (), (), ()))
+    task.accepted += 1
+    return 1
+
+
 class HIL:
     """An emulated Quanser card behind the ``quanser.hardware.HIL`` interface.
 
@@ -1352,7 +1385,8 @@ class HIL:
         with LOCK:
             if num_samples == 1 and type(task) is Task and type(num_samples) is int:
                 board = task.board
-                if (buffer is task.lean_buffer and task.running and not task.overflowed and not task.deleted
+                if (buffer is task.lean_buffer and task.encoders_only and task.running and not task.overflowed
+                        and not task.deleted
                         and board.open and board.timing != "realtime" and board.plant.pending is None):
                     # The lean path, its checks made (see _one_encoder_sample): a running reader of
                     # encoders alone, read into the buffer it was read into before, the plant
@@ -1461,7 +1495,14 @@ class HIL:
         return self._enqueue(task, self._rows(task, n, buffers))
 
     def task_write_analog(self, task, num_samples, buffer) -> int:
-        return self._task_write_one(task, num_samples, buffer, 0)
+        with LOCK:
+            if num_samples == 1 and type(task) is Task and type(num_samples) is int:
+                got = _one_write(task, buffer)
+                if got is not None:
+                    return got
+            return self._task_write_one(task, num_samples, buffer, 0)
+
+    task_write_analog.locked = True
 
     def task_write_pwm(self, task, num_samples, buffer) -> int:
         return self._task_write_one(task, num_samples, buffer, 1)
@@ -1473,8 +1514,15 @@ class HIL:
         return self._task_write_one(task, num_samples, buffer, 3)
 
     def task_write(self, task, num_samples, analog_buffer, pwm_buffer, digital_buffer, other_buffer) -> int:
-        task, n = self._writer(task, num_samples)
-        return self._enqueue(task, self._rows(task, n, (analog_buffer, pwm_buffer, digital_buffer, other_buffer)))
+        with LOCK:
+            if num_samples == 1 and type(task) is Task and type(num_samples) is int:
+                got = _one_write(task, analog_buffer)  # a writer of analog outputs alone reads no other buffer
+                if got is not None:
+                    return got
+            task, n = self._writer(task, num_samples)
+            return self._enqueue(task, self._rows(task, n, (analog_buffer, pwm_buffer, digital_buffer, other_buffer)))
+
+    task_write.locked = True
 
     # === watchdog ======================================================================
 
