@@ -151,6 +151,8 @@ class Plant:
             self._fast = fast = board_sample_for(self._rig)
             if fast is not None:
                 fast.ao[0], fast.ao[1] = volts
+            else:  # the rig's own path from now on (its DAC takes the outputs at once)
+                self._rig.write_volts(np.array(volts))
         self._seen_counts = False
 
     def _step(self, n: int):
