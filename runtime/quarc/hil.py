@@ -198,7 +198,10 @@ def _describe(channels) -> str:
 
 
 # --- the lean path of the calls a task-paced controller makes per sample ------------------
-# (task_read_encoder of one sample, write_analog, read_encoder): the same checks as the
+# (task_read_encoder and task_read of one sample, task_write_analog and task_write of one
+# sample into a writer of analog outputs alone, write_analog, write with analog outputs
+# alone, read_encoder; in lockstep and auto -- realtime reads wait for the wall clock and
+# take the general path): the same checks as the
 # general path for the buffers such controllers pass (contiguous NumPy arrays and
 # array.array), made once per buffer object (its item type cannot change; its contents are
 # read at every call); anything else, and every error, goes the general way, which says
