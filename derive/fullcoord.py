@@ -59,6 +59,9 @@ ALPHA = ScalarInput("alpha", sp.Symbol("alpha", real=True),
                     "Baumgarte velocity gain (1/s); 0 with projection onto the constraint manifolds")
 BETA = ScalarInput("beta", sp.Symbol("beta", real=True),
                    "Baumgarte position gain (1/s); 0 with projection onto the constraint manifolds")
+#: The rotor inertia reflected through the gearbox onto the active joints (N^2 J_m): the rig's.
+REFL = ArrayInput("refl", (sp.Symbol("j11", real=True), sp.Symbol("j21", real=True)),
+                  "reflected rotor inertia on the active joints [j11, j21] (N^2 J_m, kg m^2; 0 for the free mechanism)")
 
 
 def _s(name: str) -> sp.Symbol:
@@ -104,7 +107,7 @@ class KKT:
     Baumgarte gains alpha, beta; ``kinetic``, ``potential`` (J).
     """
 
-    def __init__(self, variant: str = "physical"):
+    def __init__(self, variant: str = "physical", reflected: bool = False):
         full = full_model(variant)
         st = trig_stages()
         to = lambda e: sp.expand(to_trig_symbols(e))  # noqa: E731
@@ -116,7 +119,11 @@ class KKT:
         for qk, dqk in zip(FULL, FULL_RATES):
             J_dot += J.diff(qk) * dqk
         adq = _named("adq", (J_dot * sp.Matrix(FULL_RATES)).applyfunc(to), st)
-        Mt = _named("d", full.inertia.applyfunc(to), st, symmetric=True)
+        Mt_expr = full.inertia.applyfunc(to)
+        if reflected:  # the rig: the rotors turn with the active joints (geared, N^2 J_m)
+            Mt_expr[0, 0] += REFL.symbols[0]
+            Mt_expr[1, 1] += REFL.symbols[1]
+        Mt = _named("d", Mt_expr, st, symmetric=True)
         hv = _named("hv", (full.coriolis * sp.Matrix(FULL_RATES)).applyfunc(lambda e: sp.factor_terms(to(e))), st)
         gt = _named("gt", full.gravity.applyfunc(to), st)
         n_base = len(st)  # what the residuals and energies of a state need; no guard
@@ -171,8 +178,11 @@ CS = ArrayInput("cs", tuple(TRIG[f(x)] for x in FULL for f in (sp.cos, sp.sin)),
 def _plain_functions(variant: str) -> list[FunctionSpec]:
     """Two families over the same stages: in q~ (the trig functions computed inside), and
     ``*_cs`` taking their cosines and sines (the generated C loop computes them once per
-    state). ``settle`` is the loop's projection step and measures in one call."""
+    state). ``settle`` is the loop's projection step and measures in one call.
+    ``dynamics_cs`` also takes the rotor inertia reflected onto the active joints (the
+    emulated rig's gearbox, N^2 J_m added to M~'s active diagonal; 0 is ``dynamics``)."""
     kkt = KKT(variant)
+    rig = KKT(variant, reflected=True)
     st_dyn = list(kkt.stages)  # the dynamics carries only its own guard (S positive definite)
     st_base = list(kkt.base_stages)  # no guard: the residuals of any state
     st = list(st_base)
@@ -194,9 +204,10 @@ def _plain_functions(variant: str) -> list[FunctionSpec]:
     vp = sp.Matrix([_s(f"vp{k + 1}") for k in range(4)])
     st_settle += [Stage(vp[k], sp.expand(v_new[k])) for k in range(4)]
     trig = set(CS.symbols)
-    st_dyn_cs = [x for x in st_dyn if x.symbol not in trig]
+    st_dyn_cs = [x for x in rig.stages if x.symbol not in trig]
     st_settle_cs = [x for x in st_settle if x.symbol not in trig]
     dyn = col(*kkt.qdd, *kkt.lam)
+    dyn_rig = col(*rig.qdd, *rig.lam)
     proj = col(*q_new, *v_new, *kkt.phi, *kkt.velocity_residual)
     meas = col(kkt.kinetic, kkt.potential, tool[0], tool[1], sing, *kkt.phi, *kkt.velocity_residual)
     settle = col(*q_new, *vp, kkt.kinetic.xreplace(dict(zip(FULL_RATES, vp))), kkt.potential, tool[0], tool[1], sing,
@@ -221,8 +232,8 @@ def _plain_functions(variant: str) -> list[FunctionSpec]:
                      [QT, QTD, P], [], st_base, meas, meas_doc),
         FunctionSpec("settle", "One projection step and the measures of its result: the simulation loop's step.",
                      [QT, QTD, P], [], st_settle, settle, settle_doc),
-        FunctionSpec("dynamics_cs", "dynamics, from the cosines and sines of q~.",
-                     [CS, QTD, TAU, P], [ALPHA, BETA], st_dyn_cs, dyn, dyn_doc),
+        FunctionSpec("dynamics_cs", "dynamics, from the cosines and sines of q~, with rotor inertia on the active joints.",
+                     [CS, QTD, TAU, REFL, P], [ALPHA, BETA], st_dyn_cs, dyn_rig, dyn_doc),
         FunctionSpec("settle_cs", "settle, with the cosines and sines of q~ given.",
                      [CS, QT, QTD, P], [], st_settle_cs, settle, settle_doc),
     ]

@@ -49,6 +49,7 @@ from .provenance import FIX_CHECKOUT, FIX_INSTALLED, verify_generated
 from .runs import SimulationError, check_step
 
 __all__ = ["FullTrajectory", "SampledTorque", "simulate_full", "fullcoord_module", "parameters_of", "FULL_STATUS",
+           "lane_width", "RigTerms",
            "LOG_WIDTH", "ENGINES", "CERTIFICATES", "FullCoordinateInputError", "ProjectionError"]
 
 #: Per-run status codes of the full-coordinate simulation.
@@ -177,8 +178,16 @@ def _library(model: str, required: bool):
     fn = getattr(lib, f"{prefix}_simulate")
     fn.restype = ctypes.c_long
     L, D, P, I = ctypes.c_long, ctypes.c_double, ctypes.c_void_p, ctypes.c_int  # noqa: E741
-    fn.argtypes = [L, P, P, P, P, L, L, D, L, L, D, D, D, D, I, P, P, P, P, P, L, P]
+    fn.argtypes = [L, I, I, P, P, P, P, L, L, D, L, L, D, D, D, D, I, P, P, P, P, P, P, P, P, P, L, P]
+    lanes = getattr(lib, f"{prefix}_lanes")
+    lanes.restype = ctypes.c_int
+    fn.lanes = int(lanes())
     return fn
+
+
+def lane_width(model: str = "physical") -> int:
+    """How many runs the generated loop advances at once across its lanes (FIVEBAR_FULL_LANES)."""
+    return _library(model, True).lanes
 
 
 def _build_key_for(srcs, compiler, flags) -> str:
@@ -286,9 +295,34 @@ class _TorqueFailure(Exception):
     pass
 
 
-def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha, beta, ptol, vtol, max_newton):
+@dataclass(frozen=True)
+class RigTerms:
+    """What the emulated rig adds to the free mechanism (runtime.fullrig): the drive law's
+    constants ``drive`` (7,) = thesis (1: the thesis's relation, 0: amplifier and motor),
+    N, K_tt (V/(N m)), amplifier gain, amplifier limit (V), k_t (N m/A), R (ohm); per run
+    (B, 2): ``viscous`` (N m s/rad), ``coulomb`` (N m) and ``reflected`` (N^2 J_m, kg m^2)."""
+
+    drive: np.ndarray
+    viscous: np.ndarray
+    coulomb: np.ndarray
+    reflected: np.ndarray
+
+
+def _trig(q):
+    """[cos, sin] of the four coordinates, interleaved (..., 8): the *_cs kernels' input."""
+    cs = np.empty(q.shape[:-1] + (8,))
+    cs[..., 0::2], cs[..., 1::2] = np.cos(q), np.sin(q)
+    return cs
+
+
+def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha, beta, ptol, vtol, max_newton,
+               rig: RigTerms | None = None):
     """The same algorithm as generated/<variant>_fullcoord_loop.c, over a batch (B, 4) at once
-    (the trigonometric functions computed at every stage instead of rotated)."""
+    (NumPy's sin and cos instead of the loop's own: they agree to an ulp). ``kind`` "table":
+    ``torque`` (B, n, 2) held ``hold`` steps a row -- torques, or with ``rig`` the DAC's
+    volts, turned into joint torques at every stage by the drive and friction laws --;
+    "callable": ``torque(t, qt, qtd)`` at every stage."""
+    from fivebar.generated import laws
     B = qt.shape[0]
     n_log = steps // log_every + 1 + (steps % log_every != 0)
     log = np.zeros((B, n_log, LOG_WIDTH))
@@ -297,10 +331,16 @@ def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha,
     failed_at = np.full(B, -1, dtype=np.int64)
     crossings = [[] for _ in range(B)]
     alive = np.ones(B, dtype=bool)
+    refl = np.zeros((B, 2)) if rig is None else np.broadcast_to(rig.reflected, (B, 2))
 
     def tau_at(k, t, q_, v_):
         if kind == "table":
-            return torque[:, min(k // hold, torque.shape[1] - 1), :]
+            row = torque[:, min(k // hold, torque.shape[1] - 1), :]
+            if rig is None:
+                return row
+            d = rig.drive
+            drive = laws.drive_torque(row, v_[:, :2], d[0], d[1], d[2], d[3], d[4], d[5], d[6])
+            return drive + laws.friction_torque(v_[:, :2], rig.viscous, rig.coulomb)
         try:
             return torque(t, q_, v_)
         except Exception as exc:  # a user's callable: its failure ends every run, the log is kept
@@ -314,7 +354,8 @@ def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha,
         alive = alive & ~bad
 
     def stage(q_, v_, u, k):
-        out, st = fc.dynamics(q_, v_, u, pk, alpha, beta)
+        with np.errstate(all="ignore"):
+            out, st = fc.dynamics_cs(_trig(q_), v_, u, refl, pk, alpha, beta)
         fail(st != 0, st, k)
         return out[:, :4], out[:, 4:]
 
@@ -325,7 +366,8 @@ def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha,
         meas = np.zeros((B, 9))
         todo = alive.copy()
         while np.any(todo):
-            out, st = fc.settle(q_, v_, pk)
+            with np.errstate(all="ignore"):
+                out, st = fc.settle(q_, v_, pk)
             calls += todo
             fail(todo & (st != 0), st, k)
             todo &= st == 0
@@ -339,6 +381,8 @@ def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha,
             done = on & (np.max(np.abs(out[:, 15:17]), axis=-1) <= vtol)
             fail(on & ~done & (calls > max_newton), 7, k)
             todo = alive & (off | (on & ~done))
+        # The rotors' kinetic energy (the rig's; 0 for the free mechanism), as the C loop adds it.
+        meas[:, 0] = meas[:, 0] + 0.5 * (refl[:, 0] * v_[:, 0] * v_[:, 0] + refl[:, 1] * v_[:, 1] * v_[:, 1])
         return q_, v_, meas, calls
 
     li = 0
@@ -353,7 +397,7 @@ def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha,
         cert[:, 0] = np.max(np.abs(meas[:, 5:7]), axis=-1)
         cert[:, 1] = np.max(np.abs(meas[:, 7:9]), axis=-1)
         cert[:, 3] = calls
-        last = np.concatenate([qt, qtd, lam, u, work[:, None], meas[:, :5]], axis=-1)
+        last = np.concatenate([qt, qtd, np.where(alive[:, None], lam, 0.0), u, work[:, None], meas[:, :5]], axis=-1)
         for k in range(steps + 1):
             t = k * dt
             u = tau_at(k, t, qt, qtd)
@@ -368,18 +412,18 @@ def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha,
                 break
             h2 = dt / 2
             q2, v2 = qt + h2 * qtd, qtd + h2 * acc1
-            u2 = u if kind == "table" else tau_at(k, t + h2, q2, v2)
+            u2 = tau_at(k, t + h2, q2, v2)
             acc2, _ = stage(q2, v2, u2, k)
             q3, v3 = qt + h2 * v2, qtd + h2 * acc2
-            u3 = u if kind == "table" else tau_at(k, t + h2, q3, v3)
+            u3 = tau_at(k, t + h2, q3, v3)
             acc3, _ = stage(q3, v3, u3, k)
             q4, v4 = qt + dt * v3, qtd + dt * acc3
-            u4 = u if kind == "table" else tau_at(k, t + dt, q4, v4)
+            u4 = tau_at(k, t + dt, q4, v4)
             acc4, _ = stage(q4, v4, u4, k)
-            power = [np.einsum("bi,bi->b", uu, vv[:, :2]) for uu, vv in ((u, qtd), (u2, v2), (u3, v3), (u4, v4))]
-            wn = work + dt / 6.0 * (power[0] + 2.0 * power[1] + 2.0 * power[2] + power[3])
-            qn = qt + dt / 6.0 * (qtd + 2.0 * v2 + 2.0 * v3 + v4)
-            vn = qtd + dt / 6.0 * (acc1 + 2.0 * acc2 + 2.0 * acc3 + acc4)
+            power = [uu[:, 0] * vv[:, 0] + uu[:, 1] * vv[:, 1] for uu, vv in ((u, qtd), (u2, v2), (u3, v3), (u4, v4))]
+            wn = laws.rk4_combine(work, *power, dt)
+            qn = laws.rk4_combine(qt, qtd, v2, v3, v4, dt)
+            vn = laws.rk4_combine(qtd, acc1, acc2, acc3, acc4, dt)
             ok = alive[:, None]
             qn, vn, mn, calls = project(np.where(ok, qn, qt), np.where(ok, vn, qtd), k)
             ok = alive[:, None]
@@ -405,7 +449,8 @@ def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha,
     return log, cert, status, failed_at, [np.array(c) for c in crossings], torque_error
 
 
-def _run_c(model, pk, qt, qtd, table, hold, dt, steps, log_every, alpha, beta, ptol, vtol, max_newton, required):
+def _run_c(model, pk, qt, qtd, table, hold, dt, steps, log_every, alpha, beta, ptol, vtol, max_newton, required,
+           rig: RigTerms | None = None, lanes: bool = True):
     fn = _library(model, required)
     B = qt.shape[0]
     n_log = steps // log_every + 1 + (steps % log_every != 0)
@@ -419,9 +464,15 @@ def _run_c(model, pk, qt, qtd, table, hold, dt, steps, log_every, alpha, beta, p
     max_cross = 1024
     cross = np.zeros((B, max_cross))
     n_cross = np.zeros(B, dtype=np.int64)
-    fn(B, pk.ctypes.data, qt.ctypes.data, qtd.ctypes.data, table.ctypes.data, table.shape[1], hold, dt, steps,
-       log_every, alpha, beta, ptol, vtol, max_newton, log.ctypes.data, cert.ctypes.data, status.ctypes.data,
-       failed_at.ctypes.data, cross.ctypes.data, max_cross, n_cross.ctypes.data)
+    if rig is None:
+        extra = (None, None, None, None)
+    else:
+        keep = [np.ascontiguousarray(np.broadcast_to(a, shape), dtype=np.float64) for a, shape in
+                ((rig.drive, (7,)), (rig.viscous, (B, 2)), (rig.coulomb, (B, 2)), (rig.reflected, (B, 2)))]
+        extra = tuple(a.ctypes.data for a in keep)
+    fn(B, int(bool(lanes)), int(rig is not None), pk.ctypes.data, qt.ctypes.data, qtd.ctypes.data, table.ctypes.data,
+       table.shape[1], hold, dt, steps, log_every, alpha, beta, ptol, vtol, max_newton, *extra, log.ctypes.data,
+       cert.ctypes.data, status.ctypes.data, failed_at.ctypes.data, cross.ctypes.data, max_cross, n_cross.ctypes.data)
     crossings = [cross[r, :min(int(n_cross[r]), max_cross)].copy() for r in range(B)]
     if np.any(n_cross > max_cross):
         warnings.warn(f"fivebar: a run changed assembly mode {int(n_cross.max())} times; only the first {max_cross} "
@@ -433,7 +484,7 @@ def _run_c(model, pk, qt, qtd, table, hold, dt, steps, log_every, alpha, beta, p
 
 def simulate_full(robot, q0=None, qd0=None, dt: float = 1e-4, steps: int = 0, torque=None, *, qt0=None, qtd0=None,
                   log_every: int = 1, engine: str = "auto", ptol: float = 1e-13, vtol: float = 1e-12,
-                  max_newton: int = 8, alpha: float = 0.0, beta: float = 0.0) -> FullTrajectory:
+                  max_newton: int = 8, alpha: float = 0.0, beta: float = 0.0, lanes: bool = True) -> FullTrajectory:
     """Integrate the free five-bar in full coordinates, through parallel singularities.
 
     Parameters
@@ -459,6 +510,9 @@ def simulate_full(robot, q0=None, qd0=None, dt: float = 1e-4, steps: int = 0, to
         Most projection steps per step and level before the run fails (status 7).
     alpha, beta : float
         Baumgarte gains (1/s) inside the dynamics; 0 (the default) with the projection.
+    lanes : bool
+        C engine, batches: advance :func:`lane_width` runs at a time across the lanes (the
+        default; bit-identical to ``lanes=False``, one run after the other).
 
     Returns a :class:`FullTrajectory`; raises SimulationError (its ``log`` the
     FullTrajectory up to the failure) when a run fails.
@@ -491,7 +545,7 @@ def simulate_full(robot, q0=None, qd0=None, dt: float = 1e-4, steps: int = 0, to
     if kind == "table" and engine != "numpy":
         try:
             out = _run_c(robot.model, pk, qt.reshape(B, 4), qtd.reshape(B, 4), table, hold, *args,
-                         required=engine == "c")
+                         required=engine == "c", lanes=lanes)
             used = "c"
         except BackendError as exc:
             if engine == "c":

@@ -40,7 +40,7 @@ def test_cs_kernels_are_the_angle_kernels(variant):
     fc, pk = fullcoord_module(variant), parameters_of(robot)
     qt, qtd, tau = _states(robot, 50, 3)
     cs = np.stack([f(qt[:, j]) for j in range(4) for f in (np.cos, np.sin)], axis=-1)
-    for a, b in ((fc.dynamics(qt, qtd, tau, pk, 2.0, 3.0), fc.dynamics_cs(cs, qtd, tau, pk, 2.0, 3.0)),
+    for a, b in ((fc.dynamics(qt, qtd, tau, pk, 2.0, 3.0), fc.dynamics_cs(cs, qtd, tau, np.zeros(2), pk, 2.0, 3.0)),
                  (fc.settle(qt, qtd, pk), fc.settle_cs(cs, qt, qtd, pk))):
         assert not a[1].any() and not b[1].any()
         np.testing.assert_allclose(a[0], b[0], rtol=1e-12, atol=1e-12)

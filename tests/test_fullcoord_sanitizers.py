@@ -1,6 +1,6 @@
 """The generated full-coordinate loop under AddressSanitizer and UBSan with the strict warning
 flags: a batch through the singularity with sampled torques (tests/c/fullcoord_driver.c), a
-non-finite start (status 4) and a start one projection call cannot settle (status 7)."""
+the same as the rig, a non-finite start (status 4) and a start one projection call cannot settle (status 7)."""
 import shutil
 import subprocess
 from pathlib import Path
@@ -38,5 +38,7 @@ def test_fullcoord_loop_is_sanitizer_clean(tmp_path):
     assert batch[2] == "0" and batch[4:6] == ["0", "0"]
     assert int(batch[7]) >= 1 and int(batch[8]) >= 1  # both runs crossed the singularity
     assert float(batch[10]) <= 1e-12
+    rig = lines["rig"]
+    assert rig[2] == "0" and rig[4:6] == ["0", "0"] and float(rig[7]) <= 1e-12
     assert lines["nan"][2:6] == ["1", "status", "4", "at"] and lines["nan"][6] == "0"
     assert lines["settle"][2:5] == ["1", "status", "7"]

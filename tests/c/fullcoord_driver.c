@@ -1,7 +1,8 @@
 /* Driver for tests/test_fullcoord_sanitizers.py: the generated full-coordinate loop under
  * AddressSanitizer and UBSan -- a batch through the singularity with sampled torques and a
- * log step that does not divide the run, a non-finite start, a start the projection cannot
- * settle in one call. Parameters (21, PARAMETER_ORDER) on stdin; results on stdout. */
+ * log step that does not divide the run (in the lanes: a short group), the same batch as
+ * the rig (volts, drive, friction, rotor inertia), a non-finite start, a start the
+ * projection cannot settle in one call. Parameters (21, PARAMETER_ORDER) on stdin; results on stdout. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -36,17 +37,28 @@ int main(void)
         if (k % 4 == 3) qtd0[k] = DPSI22;
     }
     for (k = 0; k < RUNS * NTAU * 2; ++k) tau[k] = 0.001 * (double)(k % 5);
-    failed = fivebar_physical_fullcoord_simulate(RUNS, pk, qt0, qtd0, tau, NTAU, 10, 1e-4, STEPS, EVERY, 0.0, 0.0,
-                                                 1e-13, 1e-12, 8, log_, cert, status, failed_at, cross, 4, n_cross);
+    failed = fivebar_physical_fullcoord_simulate(RUNS, 1, 0, pk, qt0, qtd0, tau, NTAU, 10, 1e-4, STEPS, EVERY, 0.0, 0.0,
+                                                 1e-13, 1e-12, 8, NULL, NULL, NULL, NULL, log_, cert, status, failed_at,
+                                                 cross, 4, n_cross);
     printf("batch failed %ld status %d %d crossings %ld %ld closure %.3g energy %.3g\n", failed, status[0], status[1],
            n_cross[0], n_cross[1], cert[0], cert[2]);
+    {
+        const double drive[7] = {1.0, 50.0, 98.7745, 3.0, 24.0, 7.67e-3, 2.6};
+        const double visc[RUNS * 2] = {0.05, 0.09, 0.05, 0.09}, coul[RUNS * 2] = {0.0, 0.0, 0.01, 0.01};
+        const double refl[RUNS * 2] = {9.75e-4, 9.75e-4, 9.75e-4, 9.75e-4};
+        for (k = 0; k < RUNS * NTAU * 2; ++k) tau[k] = 0.1 * (double)(k % 5 - 2);
+        failed = fivebar_physical_fullcoord_simulate(RUNS, 1, 1, pk, qt0, qtd0, tau, NTAU, 10, 1e-4, STEPS, EVERY, 0.0,
+                                                     0.0, 1e-13, 1e-12, 8, drive, visc, coul, refl, log_, cert, status,
+                                                     failed_at, cross, 4, n_cross);
+        printf("rig failed %ld status %d %d closure %.3g energy %.3g\n", failed, status[0], status[1], cert[0], cert[2]);
+    }
     qt0[0] = NAN;
-    failed = fivebar_physical_fullcoord_simulate(1, pk, qt0, qtd0, tau, 1, 1, 1e-4, 10, 1, 0.0, 0.0, 1e-13, 1e-12, 8,
-                                                 log_, cert, status, failed_at, cross, 4, n_cross);
+    failed = fivebar_physical_fullcoord_simulate(1, 0, 0, pk, qt0, qtd0, tau, 1, 1, 1e-4, 10, 1, 0.0, 0.0, 1e-13, 1e-12,
+                                                 8, NULL, NULL, NULL, NULL, log_, cert, status, failed_at, cross, 4, n_cross);
     printf("nan failed %ld status %d at %ld\n", failed, status[0], failed_at[0]);
     qt0[0] = 2.1;  /* 6 mrad off the closure: one projection call cannot settle it */
-    failed = fivebar_physical_fullcoord_simulate(1, pk, qt0, qtd0, tau, 1, 1, 1e-4, 10, 1, 0.0, 0.0, 1e-13, 1e-12, 1,
-                                                 log_, cert, status, failed_at, cross, 4, n_cross);
+    failed = fivebar_physical_fullcoord_simulate(1, 0, 0, pk, qt0, qtd0, tau, 1, 1, 1e-4, 10, 1, 0.0, 0.0, 1e-13, 1e-12,
+                                                 1, NULL, NULL, NULL, NULL, log_, cert, status, failed_at, cross, 4, n_cross);
     printf("settle failed %ld status %d at %ld\n", failed, status[0], failed_at[0]);
     return 0;
 }
