@@ -6,12 +6,14 @@
 :func:`bench_crossing` (registered in bench/run.py as ``crossing``): the free five-bar under
 gravity from (120, 60) deg at (1, -0.5) rad/s -- it crosses the parallel singularity and
 changes assembly mode again and again -- in the generated C loop, 3 s at 0.1 ms steps, one
-run and a batch of 64 [>= 100x real time], beside the NumPy reference.
+run and a batch of 64 across the lanes [both >= 100x real time per run], the same batch one
+run after the other, beside the NumPy reference.
 
 ``--record`` writes what docs/singularity.md quotes (``make singularity-doc``): the
 certificates of the issue's case (0.3 s), the energy drift against the step, the instant
 of the mode change, the agreement with Pinocchio (when installed), the crossing planner's
-plans (feasible and refused) checked in the simulator; ``--figure`` the crossing drawn.
+plans (feasible and refused) checked in the simulator and tracked on the emulated rig
+without its stops; ``--figure`` the crossing drawn.
 """
 from __future__ import annotations
 
@@ -43,31 +45,36 @@ def _best_of(fn, repeat: int, clock=time.perf_counter) -> float:
 def bench_crossing() -> dict:
     """Real-time factor of the generated full-coordinate loop (3 s at 0.1 ms), one run and 64."""
     from fivebar.runtime import Robot
-    from fivebar.runtime.fullcoord import simulate_full
+    from fivebar.runtime.fullcoord import lane_width, simulate_full
 
     robot = Robot.default(backend="c", gravity=GRAVITY)
     q0 = np.radians(Q0_DEG)
     duration, dt = 3.0, 1e-4
     steps = int(round(duration / dt))
-    result = {"duration_s": duration, "step_ms": dt * 1e3, "target_real_time": TARGET_REAL_TIME}
+    result = {"duration_s": duration, "step_ms": dt * 1e3, "target_real_time": TARGET_REAL_TIME,
+              "load_average_before": round(os.getloadavg()[0], 2)}
     first = simulate_full(robot, q0, QD0, dt=dt, steps=steps, log_every=10, engine="c")  # compiles once
     result["mode_changes_in_run"] = int(len(first.mode_changes[0]))
     result["certificates_3s"] = {k: float(v) for k, v in first.certificates.items()}
-    for batch in (1, 64):
+    result["lanes"] = lane_width(robot.model)
+    for batch, lanes, tag in ((1, True, "1"), (64, True, "64"), (64, False, "64_serial")):
         starts = q0 + np.zeros((batch, 2)) + np.linspace(0.0, 0.05, batch)[:, None] * [1.0, -1.0]
-        wall = _best_of(lambda s=starts: simulate_full(robot, s if batch > 1 else q0, QD0, dt=dt, steps=steps,
-                                                       log_every=10, engine="c"), 3)
-        cpu = _best_of(lambda s=starts: simulate_full(robot, s if batch > 1 else q0, QD0, dt=dt, steps=steps,
-                                                      log_every=10, engine="c"), 3, time.process_time)
-        result[f"wall_s_{batch}"] = round(wall, 4)
-        result[f"real_time_per_run_{batch}"] = round(duration * batch / wall, 1)
+
+        def run(s=starts, lanes=lanes, batch=batch):
+            simulate_full(robot, s if batch > 1 else q0, QD0, dt=dt, steps=steps, log_every=10, engine="c", lanes=lanes)
+
+        wall = _best_of(run, 3)
+        cpu = _best_of(run, 3, time.process_time)
+        result[f"wall_s_{tag}"] = round(wall, 4)
+        result[f"real_time_per_run_{tag}"] = round(duration * batch / wall, 1)
         # On a loaded machine the process's CPU time says what the loop costs when it runs.
-        result[f"cpu_s_{batch}"] = round(cpu, 4)
-        result[f"real_time_per_run_{batch}_cpu"] = round(duration * batch / max(cpu, 1e-9), 1)
+        result[f"cpu_s_{tag}"] = round(cpu, 4)
+        result[f"real_time_per_run_{tag}_cpu"] = round(duration * batch / max(cpu, 1e-9), 1)
     short = 300
     wall_np = _best_of(lambda: simulate_full(robot, q0, QD0, dt=dt, steps=short, log_every=10, engine="numpy"), 1)
     result["numpy_reference_real_time"] = round(short * dt / wall_np, 3)
-    result["ok"] = result["real_time_per_run_1"] >= TARGET_REAL_TIME
+    result["load_average_after"] = round(os.getloadavg()[0], 2)
+    result["ok"] = min(result["real_time_per_run_1"], result["real_time_per_run_64"]) >= TARGET_REAL_TIME
     return result
 
 

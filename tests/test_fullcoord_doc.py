@@ -4,7 +4,7 @@ import json
 import re
 from pathlib import Path
 
-from fivebar.runtime.crossing.doc import DOC, RECORD, render
+from fivebar.runtime.crossing.doc import DOC, RECORD, render, render_readme
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,3 +33,16 @@ def test_readme_quotes_the_record():
     assert f"energy balance {fine['energy_drift_max_J']:.1e} J" in section
     assert f"{rec['speed']['real_time_per_run_1']:.0f}x real time" in section
     assert re.search(r"within \d\.\de-\d+ rad", section)
+    assert render_readme(rec) in section  # the block make singularity-doc renders
+    rig = rec["planner"]["mountings"]["vertical"]["rig"]
+    assert len(rig["mode_changes_s"]) == 1 and rig["max_volts_V"] < rig["dac_range_V"]
+
+
+def test_the_record_shows_the_crossing_on_the_rig_and_the_speed():
+    rec = json.loads(RECORD.read_text(encoding="utf-8"))
+    for name, m in rec["planner"]["mountings"].items():
+        rig = m["rig"]
+        assert len(rig["mode_changes_s"]) == 1 and abs(rig["mode_changes_s"][0] - rig["t_singular_s"]) < 1e-3, name
+        assert rig["saturated_samples"] == 0 and rig["certificates"]["closure_position_max_m"] <= 1e-12
+        assert m["quintic"]["refused"]
+    assert rec["speed"]["lanes"] > 1 and rec["speed"]["real_time_per_run_64"] > rec["speed"]["real_time_per_run_64_serial"]
