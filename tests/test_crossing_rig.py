@@ -104,3 +104,28 @@ def test_a_plan_violating_the_degeneracy_condition_is_refused_before_the_rig_run
     with pytest.raises(UnboundedTorqueError) as info:
         track_crossing(vertical, plan.path, quintic(plan.duration))
     assert info.value.relative > 1e-3
+
+
+@pytest.mark.parametrize("kwargs, needle", [
+    (dict(drive="servo"), "drive must be 'thesis' or 'voltpaq'"),
+    (dict(substeps=0), "substeps must be a whole number"),
+    (dict(viscous=[-1.0, 0.0]), "viscous must be finite and >= 0"),
+    (dict(coulomb=np.zeros(3)), "coulomb (shape (3,)) must broadcast"),
+    (dict(engine="gpu"), "engine must be"),
+])
+def test_bad_rig_inputs_are_typed_errors(kwargs, needle):
+    from fivebar.runtime import FivebarError
+    robot = Robot.default(backend="c")
+    with pytest.raises(FivebarError) as info:
+        FullRig(robot, **kwargs)
+    assert needle in str(info.value)
+
+
+def test_the_dac_refuses_non_finite_volts_and_quantises():
+    from fivebar.runtime import NonFiniteError
+    rig = FullRig(Robot.default(backend="c"))
+    with pytest.raises(NonFiniteError):
+        rig.write_volts([np.nan, 0.0])
+    out = rig.write_volts([0.0012, 50.0])
+    lsb = 2 * rig.dac_range / 2 ** rig.dac_bits
+    assert out[0] == pytest.approx(lsb * round(0.0012 / lsb)) and out[1] == pytest.approx(rig.dac_codes[1] * lsb)
