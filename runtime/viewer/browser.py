@@ -115,6 +115,34 @@ class Browser:
                 found.append(p["entry"].get("text", "")[:500])
         return found
 
+    def start_trace(self) -> None:
+        """Start recording the renderer's tasks (Chromium's tracing, the DevTools timeline category)."""
+        self.send("Tracing.start", categories="devtools.timeline,disabled-by-default-devtools.timeline",
+                  transferMode="ReportEvents")
+
+    def stop_trace(self) -> dict[str, list[float]]:
+        """The page's main-thread tasks since :meth:`start_trace` -- script, style, layout, paint, the
+        commit to the compositor: all the main thread did, task by task. ``wall``: their durations
+        (ms, what a user waits, time the thread was not running included); ``cpu``: the thread's
+        CPU time in each (ms, the work itself)."""
+        self.next_id += 1
+        self.ws.send(json.dumps({"id": self.next_id, "method": "Tracing.end", "params": {}}))
+        trace: list[dict] = []
+        while True:
+            msg = json.loads(self.ws.recv())
+            method = msg.get("method")
+            if method == "Tracing.dataCollected":
+                trace += msg["params"]["value"]
+            elif method == "Tracing.tracingComplete":
+                break
+            elif method:
+                self.events.append(msg)
+        main = {(e.get("pid"), e.get("tid")) for e in trace
+                if e.get("name") == "thread_name" and e.get("args", {}).get("name") == "CrRendererMain"}
+        tasks = [e for e in trace if (e.get("pid"), e.get("tid")) in main and e.get("ph") == "X"
+                 and e.get("name") == "RunTask" and "dur" in e]
+        return {"wall": [e["dur"] / 1000.0 for e in tasks], "cpu": [e["tdur"] / 1000.0 for e in tasks if "tdur" in e]}
+
     def mouse(self, kind: str, x: float, y: float, buttons: int = 1):
         self.send("Input.dispatchMouseEvent", type=kind, x=float(x), y=float(y), button="left",
                   buttons=buttons, clickCount=1 if kind != "mouseMoved" else 0)
@@ -122,8 +150,13 @@ class Browser:
     def open(self, path, timeout: float = 60.0) -> None:
         """Load a page from disk and wait until the viewer has drawn its first frame."""
         self.send("Page.navigate", url=Path(path).resolve().as_uri())
-        self.wait_for("window.fivebarViewer && window.fivebarViewer.ready && window.fivebarViewer.stats.count > 0",
-                      timeout)
+        try:
+            # Drawn, and settled: the current mode's finest map and every layer on the screen.
+            self.wait_for("window.fivebarViewer && window.fivebarViewer.ready && window.fivebarViewer.stats.count > 0 "
+                          "&& window.fivebarViewer.settled()", timeout)
+        except BrowserError as exc:
+            errors = self.errors()
+            raise BrowserError(f"{exc}; the page reported: {errors[0] if errors else 'no error'}") from None
 
     def frames(self, n: int = 2) -> None:
         """Wait for ``n`` animation frames of the page."""
@@ -172,7 +205,8 @@ def screenshot(page, png, run: str | None = None, at: float = 0.6, zoom_steps: i
                     b.send("Input.dispatchMouseEvent", type="mouseWheel", x=float(xy[0]), y=float(xy[1]),
                            deltaX=0.0, deltaY=-100.0)
                     b.frames(1)
-        time.sleep(0.3)  # the static layer is redrawn once the view is still
+        time.sleep(0.3)  # the static layers are redrawn once the view is still, one a frame
+        b.wait_for(f"{V}.settled()")
         b.frames(2)
         errors = b.errors()
         if errors:
