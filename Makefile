@@ -105,6 +105,7 @@ check-docs: $(STAMP)
 	$(VPY) -m fivebar.runtime.docrecords --check
 	$(VPY) -m fivebar.runtime.crossing.doc --check
 	$(VPY) -m fivebar.runtime.quarc.timingdoc --check
+	$(VPY) -m fivebar.runtime.viewer.benchdoc --check
 
 # A fresh clone's make demo (twice) and make test, timed (bench/first_run.json; tens of minutes).
 first-run:
@@ -129,6 +130,7 @@ bench-check: $(STAMP)
 # The viewer's frame times in headless Chromium (bench/viewer.py), the committed record bench/viewer.json.
 bench-viewer: $(STAMP)
 	$(VPY) bench/run.py --only viewer_frames --out bench/viewer.json
+	$(VPY) -m fivebar.runtime.viewer.benchdoc --write
 
 demo: $(STAMP)
 	$(VENV)/bin/fivebar demo --out $(OUT)

@@ -184,3 +184,21 @@ def test_the_descriptions_joint_limits_replace_the_boards(robot):
     limited = Robot(dataclasses.replace(robot.parameters, joint_limits=((0.5, 2.9), (-0.2, 1.6))), backend="numpy")
     R = _data(limited.view().html)["robot"]
     assert R["joint_limits"] == [[0.5, 2.9], [-0.2, 1.6]] and R["joint_limits_source"] == "the description's [limits]"
+
+
+def test_the_docs_frame_times_are_what_the_committed_record_renders():
+    from fivebar.runtime.viewer import benchdoc
+    record = json.loads(benchdoc.RECORD.read_text(encoding="utf-8"))
+    assert benchdoc.check() == []
+    viewer = record["results"]["viewer_frames"]
+    # Every kind of interaction is in the record and in the table, with its load.
+    assert set(benchdoc.KIND_LABELS) <= set(viewer["kinds"])
+    section = benchdoc.render(record)
+    for name, label in benchdoc.KIND_LABELS.items():
+        kind = viewer["kinds"][name]
+        frames = kind["playback_frames"] if name == "playback" else kind["frames"]
+        assert f"| {label} | {frames['p95_ms']:.1f} / {frames['max_ms']:.1f} |" in section
+    assert viewer["page_bytes_3s_log_only"] <= 2_000_000 and viewer["console_errors"] == 0
+    # A changed number is seen as stale.
+    viewer["kinds"]["drag"]["frames"]["max_ms"] += 1.0
+    assert benchdoc.render(record) not in benchdoc.DOC.read_text(encoding="utf-8")

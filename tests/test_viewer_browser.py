@@ -6,9 +6,11 @@ check: no console error or uncaught exception; the generated JavaScript kinemati
 the page* agree with the Python robot at 1,000 states; dragging the tool with the mouse
 to a point gives the angles of ``robot.inverse_kinematics`` of that point, and an
 unreachable point leaves the pose alone and says so; a run plays to its end; a
-screenshot is not blank. Interaction frames are measured (from the input event to the end
-of the frame's drawing) and written to the test's output; the 16 ms budget is asserted on
-the median (the machine is shared), the record lives in bench/viewer.json.
+screenshot is not blank; after a mode switch no frame shows another mode's workspace map,
+and the map it settles on is that mode's workspace (Python's inverse kinematics in those
+modes, node by node); a run's decimated paths pass within a pixel of every sample, each
+piece in its sample's error colour. Frame times are printed (-s), not asserted: the speed
+target lives in bench/viewer.py, its record in bench/viewer.json.
 
 Skips, saying how to enable it, when Chromium or websocket-client is missing.
 """
@@ -155,7 +157,6 @@ def test_dragging_the_tool_gives_the_angles_of_robot_inverse_kinematics(page, ro
     frames = page.evaluate(f"window.fivebarViewer.stats.interactions.slice({before})")
     assert len(frames) >= 10
     _record("drag", frames)
-    assert np.median(frames) <= 16.0, f"interaction frames: median {np.median(frames):.1f} ms"
     assert page.errors() == []
 
 
@@ -249,6 +250,154 @@ def test_switching_modes_redraws_the_workspace_of_those_modes(page, robot):
     assert st["ok"] is True
     np.testing.assert_allclose(st["q"], q, rtol=0, atol=1e-12)
     page.evaluate("window.fivebarViewer.setModes(%d, %d, %d)" % (robot.assembly, *robot.working_mode))
+    assert page.errors() == []
+
+
+V = "window.fivebarViewer"
+
+
+def _switch(page, element_id: str, value: int) -> None:
+    page.evaluate("(function(){var e = document.getElementById(%r); e.value = '%d'; e.dispatchEvent(new Event('change'));})()"
+                  % (element_id, value))
+
+
+def _frames_of_maps(page, until: str, timeout: float = 60.0) -> list:
+    """[current mode, the map shown (key, stride) or None] at every frame until ``until`` holds."""
+    page.evaluate("window.__stop = false")
+    page.evaluate(f"""(function(){{ window.__maps = []; requestAnimationFrame(function f() {{
+        // (after the page's frame of this tick: a message posted from rAF runs after the frame)
+        var ch = new MessageChannel(); ch.port1.onmessage = function () {{
+            var s = {V}.mapShown(); window.__maps.push([{V}.mapsInfo().current, s && [s.key, s.stride]]); }};
+        ch.port2.postMessage(0);
+        if (!window.__stop) {{ requestAnimationFrame(f); }} }}); }})()""")
+    try:
+        page.wait_for(until, timeout)
+    finally:
+        page.evaluate("window.__stop = true")
+    page.frames(2)
+    return page.evaluate("window.__maps")
+
+
+def _in_mode_python(page, robot_of_mode) -> tuple[np.ndarray, np.ndarray]:
+    """The page's map of the current mode (which grid nodes it counts in the modes) and Python's answer there."""
+    info, m = page.evaluate(f"{V}.mapsInfo()"), page.evaluate(f"{V}.mapInMode()")
+    g, s = info["grid"], m["stride"]
+    jj, ii = np.divmod(np.arange(m["nsx"] * m["nsy"]), m["nsx"])
+    pts = np.column_stack([g["x0"] + ii * s * g["dx"], g["y0"] + jj * s * g["dy"]])
+    q = robot_of_mode.inverse_kinematics(pts, masked=True)
+    return np.array(m["inMode"], bool), ~np.ma.getmaskarray(q)[:, 0]
+
+
+def test_after_a_mode_switch_no_frame_shows_another_modes_map(page, robot):
+    """A cold switch (the maps dropped): frames show no map or the new mode's, coarse to fine;
+    the map it settles on is the new mode's workspace, node by node as Python computes it."""
+    page.wait_for(f"{V}.settled()")
+    page.evaluate(f"{V}.dropMaps()")
+    _switch(page, "w1", -robot.working_mode[0])
+    log = _frames_of_maps(page, f"{V}.settled()")
+    mode = (robot.assembly, -robot.working_mode[0], robot.working_mode[1])
+    key = ",".join(map(str, mode))
+    assert len(log) >= 3
+    assert all(cur == key for cur, _ in log)
+    shown = [s for _, s in log if s is not None]
+    assert all(s[0] == key for s in shown), "a frame showed the map of another mode"
+    strides = [s[1] for s in shown]
+    assert strides == sorted(strides, reverse=True) and strides[-1] == 1
+    assert log[0][1] is None or log[0][1][1] > 1, "the first frame after a cold switch had the finest map at once"
+    inside, python = _in_mode_python(page, Robot.default(backend="numpy", assembly=mode[0], working_mode=mode[1:]))
+    assert inside.sum() > 1000
+    assert np.array_equal(inside, python), f"{int((inside != python).sum())} grid nodes differ from Python"
+    # Quick switches to and fro, maps cached or not: never a frame with another mode's map.
+    _switch(page, "assembly", -robot.assembly)
+    _switch(page, "w2", -robot.working_mode[1])
+    log = _frames_of_maps(page, f"{V}.settled()")
+    assert all(s is None or s[0] == cur for cur, s in log)
+    inside, python = _in_mode_python(page, Robot.default(backend="numpy", assembly=-robot.assembly,
+                                                         working_mode=(-robot.working_mode[0], -robot.working_mode[1])))
+    assert np.array_equal(inside, python)
+    page.evaluate("window.fivebarViewer.setModes(%d, %d, %d)" % (robot.assembly, *robot.working_mode))
+    page.wait_for(f"{V}.settled()")
+    assert page.evaluate(f"{V}.mapShown().key") == ",".join(map(str, (robot.assembly, *robot.working_mode)))
+    assert page.errors() == []
+
+
+def _distance_to_polyline(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
+    """The distance of each point (m, 2) to the polyline through ``vertices`` (v, 2)."""
+    if len(vertices) == 1:
+        return np.hypot(*(points - vertices[0]).T)
+    a, b = vertices[:-1], vertices[1:]
+    ab = b - a
+    t = np.clip(np.einsum("mvk,vk->mv", points[:, None] - a[None], ab) / np.maximum((ab ** 2).sum(1), 1e-30), 0, 1)
+    closest = a[None] + t[..., None] * ab[None]
+    return np.sqrt(((points[:, None] - closest) ** 2).sum(-1)).min(axis=1)
+
+
+def _check_pieces(pieces, samples: np.ndarray, scale: float) -> int:
+    """Every sample of every piece within a pixel of the piece as drawn; returns the vertices drawn."""
+    drawn = 0
+    for piece in pieces:
+        xy = np.array(piece["xy"]).reshape(-1, 2)
+        drawn += len(xy)
+        inside = samples[piece["k0"]:piece["k1"] + 1]
+        np.testing.assert_allclose(xy[0], inside[0], atol=1e-9)  # each piece starts and ends on a sample
+        np.testing.assert_allclose(xy[-1], inside[-1], atol=1e-9)
+        gap_px = _distance_to_polyline(inside, xy) * scale
+        assert gap_px.max() <= 1.0, f"a sample {gap_px.max():.2f} px from the path drawn"
+    return drawn
+
+
+def test_a_drawings_decimated_paths_pass_within_a_pixel_of_every_sample(page, robot, tmp_path):
+    k = page.evaluate(f"{V}.runs.map(function (r) {{ return r.kind; }}).indexOf('drawing')")
+    page.evaluate(f"{V}.selectRun({k})")
+    page.wait_for(f"{V}.settled()")
+    run = page.evaluate(f"(function(){{var r = {V}.runs[{k}]; return {{n: r.n, target: Array.from(r.target), "
+                        f"traced: Array.from(r.traced), error: Array.from(r.error), pen: Array.from(r.pen), max: r.max_error}};}})()")
+    n = run["n"]
+    target, traced = np.array(run["target"]).reshape(n, 2), np.array(run["traced"]).reshape(n, 2)
+    # The page's samples are the trace's, as float32 (the data block), and so are its errors.
+    _drawing_trace(robot, tmp_path / "trace.csv")
+    logged = np.loadtxt(tmp_path / "trace.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(traced, logged[:, 3:5].astype(np.float32))
+    error = np.hypot(*(logged[:, 3:5] - logged[:, 1:3]).T).astype(np.float32)
+    np.testing.assert_allclose(run["error"], error, rtol=1e-6, atol=1e-12)
+    buckets_n = page.evaluate(f"{V}.errorBuckets")
+    for zoom in (0, 4):  # at the fitted view, then zoomed in (the paths built again for that scale)
+        for _ in range(zoom):
+            xy = page.evaluate(f"{V}.worldToClient({float(target[n // 3, 0])!r}, {float(target[n // 3, 1])!r})")
+            page.send("Input.dispatchMouseEvent", type="mouseWheel", x=float(xy[0]), y=float(xy[1]), deltaX=0.0, deltaY=-120.0)
+            page.frames(1)
+        page.wait_for(f"{V}.settled() && {V}.runPieces() !== null && {V}.runPieces().scale === {V}.viewScale()", 30)
+        P = page.evaluate(f"{V}.runPieces()")
+        scale = P["scale"]
+        drawn = _check_pieces(P["pieces"]["traced"], traced, scale)
+        assert drawn < n / 2, f"{drawn} vertices drawn for {n} samples: not decimated"
+        _check_pieces(P["pieces"]["target"], target, scale)
+        # The traced pieces cover every segment once, each in the colour of its sample's error.
+        covered = np.zeros(n, int)
+        for piece in P["pieces"]["traced"]:
+            ks = np.arange(piece["k0"] + 1, piece["k1"] + 1)
+            covered[ks] += 1
+            expected = np.minimum(buckets_n - 1, np.floor(buckets_n * error[ks] / np.float32(run["max"])).astype(int))
+            assert np.all(expected == piece["tag"]), "a piece drawn in another sample's error colour"
+        assert covered[0] == 0 and np.all(covered[1:] == 1)
+        # The target pieces: the pen-down segments, each once.
+        pen = np.array(run["pen"], bool)
+        covered = np.zeros(n, int)
+        for piece in P["pieces"]["target"]:
+            covered[piece["k0"] + 1:piece["k1"] + 1] += 1
+        np.testing.assert_array_equal(covered[1:], (pen[1:] & pen[:-1]).astype(int))
+    page.evaluate(f"{V}.fit()")
+    assert page.errors() == []
+
+
+def test_a_joint_logs_decimated_path_passes_within_a_pixel_of_its_tool_points(page, robot):
+    page.evaluate(f"{V}.selectRun(0)")
+    page.wait_for(f"{V}.settled()")
+    q = np.array(page.evaluate(f"Array.from({V}.runs[0].q)"), dtype=np.float32).reshape(-1, 2).astype(float)
+    tool = robot.tool_position(q)  # Python's forward kinematics of the logged (float32) angles
+    P = page.evaluate(f"{V}.runPieces()")
+    drawn = _check_pieces(P["pieces"]["path"], tool, P["scale"])
+    assert drawn < len(q) / 2
     assert page.errors() == []
 
 
