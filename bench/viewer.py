@@ -17,12 +17,14 @@ trace of 20,001 samples) is driven through each kind of interaction:
 - ``mode_switch``: all maps cached (computed ahead after the page loaded), a walk through all
   eight modes (assembly x working modes), twice.
 
-Two measures per kind, as max and 95th percentile: ``frames`` -- the page's own work for each
-frame an input caused (its handlers and the frame callback, ``stats.interactions``); and
-``main_thread_tasks`` -- every task of the page's main thread during the interaction, from
-Chromium's trace: script, style, layout, paint, the commit to the compositor and the
-background slices, i.e. the longest the page could not start a frame. The load average is
-recorded with it (a shared 2-core machine's load lengthens the second measure most).
+Two measures per kind, as max and 95th percentile, in two passes over all kinds: ``frames``
+-- the page's own work for each frame an input caused (its handlers and the frame callback,
+``stats.interactions``), untraced; and ``main_thread_tasks`` (wall) and
+``main_thread_tasks_cpu`` (the thread's CPU time) -- every task of the page's main thread
+during the interaction, from Chromium's trace in the second pass: script, style, layout,
+paint, the commit to the compositor and the background slices, i.e. the longest the page
+could not start a frame. The load average is recorded with each (a shared 2-core machine's
+load lengthens the wall times).
 Registered in bench/run.py as ``viewer_frames``; the committed record is bench/viewer.json,
 and docs/viewer.md's table is rendered from it (``python -m fivebar.runtime.viewer.benchdoc``):
 
@@ -81,29 +83,37 @@ def _load() -> float | None:
 
 
 class _Kind:
-    """Measure one kind of interaction: the page's interaction frames and the main thread's tasks."""
+    """Measure one kind of interaction into ``out[name]``: untraced, the page's interaction frames,
+    background slices and the kind's own figures (``extra``); traced, the main thread's tasks."""
 
-    def __init__(self, browser, name: str, out: dict):
-        self.b, self.name, self.out = browser, name, out
+    def __init__(self, traced: bool, browser, name: str, out: dict):
+        self.traced, self.b, self.name, self.out = traced, browser, name, out
 
     def __enter__(self):
         self.b.wait_for(f"{V}.settled()", 60)
         self.n0 = self.b.evaluate(f"{V}.stats.interactions.length")
         self.s0 = self.b.evaluate(f"{V}.stats.slices.length")
+        self.c0 = self.b.evaluate(f"{V}.stats.count")
         self.load = _load()
-        self.b.start_trace()
         self.extra: dict = {}
+        if self.traced:
+            self.b.start_trace()
         return self
 
     def __exit__(self, *exc):
-        tasks = self.b.stop_trace()
+        tasks = self.b.stop_trace() if self.traced else None
         if exc[0] is not None:
+            return False
+        entry = self.out.setdefault(self.name, {})
+        drawn = self.b.evaluate(f"{V}.stats.count") - self.c0  # the page's frames (both passes should draw alike)
+        if self.traced:
+            entry.update(main_thread_tasks=_summary(tasks["wall"]), main_thread_tasks_cpu=_summary(tasks["cpu"]),
+                         load_average_traced=self.load, frames_drawn_traced=drawn)
             return False
         frames = self.b.evaluate(f"{V}.stats.interactions.slice({self.n0})")
         slices = self.b.evaluate(f"{V}.stats.slices.slice({self.s0})")
-        self.out[self.name] = {"frames": _summary(frames), "main_thread_tasks": _summary(tasks["wall"]),
-                               "main_thread_tasks_cpu": _summary(tasks["cpu"]),
-                               "background_slices": _summary(slices), "load_average": self.load, **self.extra}
+        entry.update(frames=_summary(frames), background_slices=_summary(slices), load_average=self.load,
+                     frames_drawn=drawn, **self.extra)
         return False
 
 
@@ -130,6 +140,87 @@ def _modes(start, steps):
         mode[ids.index(name)] = value
         seen.append(tuple(mode))
     return seen
+
+
+def _interactions(browser, robot, kinds: dict, traced: bool) -> None:
+    """Drive the page through every kind of interaction, measured into ``kinds`` (see the module docstring)."""
+    import numpy as np
+    runs = browser.evaluate(f"{V}.runs.map(function (r) {{ return [r.name, r.n]; }})")
+    # The same start for both passes: the robot's modes, the fitted view, no run path built, every map cached.
+    browser.evaluate(f"{V}.setModes({robot.assembly}, {robot.working_mode[0]}, {robot.working_mode[1]}); "
+                     f"{V}.runs.forEach(function (r) {{ delete r.paths; }}); {V}.selectRun(0); {V}.fit()")
+    browser.wait_for(f"!{V}.mapsInfo().pending && {V}.settled()", 120)
+    path = robot.tool_position(np.radians(np.column_stack([np.linspace(150, 110, 5), np.linspace(30, 70, 5)])))
+    pix = [browser.evaluate(f"{V}.worldToClient({float(x)!r}, {float(y)!r})") for x, y in path]
+    with _Kind(traced, browser, "drag", kinds):
+        browser.mouse("mousePressed", *pix[0])
+        for a, b in zip(pix[:-1], pix[1:]):
+            for s in np.linspace(0, 1, 101)[1:]:
+                browser.mouse("mouseMoved", a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]))
+        browser.mouse("mouseReleased", *pix[-1], buttons=0)
+        browser.frames(2)
+    with _Kind(traced, browser, "slider", kinds):
+        for k in range(100):
+            _change(browser, "psi11", 140.0 - 0.2 * k)
+            browser.frames(1)
+    with _Kind(traced, browser, "zoom", kinds):
+        for k in range(60):
+            browser.send("Input.dispatchMouseEvent", type="mouseWheel", x=float(pix[-1][0]), y=float(pix[-1][1]),
+                         deltaX=0.0, deltaY=-40.0 if k < 30 else 25.0)
+            browser.frames(1)
+        browser.wait_for(f"{V}.settled()", 30)
+    with _Kind(traced, browser, "pan", kinds):
+        x0, y0 = pix[0]
+        browser.send("Input.dispatchMouseEvent", type="mousePressed", x=x0, y=y0, button="left", buttons=1,
+                     clickCount=1, modifiers=8)
+        for k in range(1, 101):
+            browser.send("Input.dispatchMouseEvent", type="mouseMoved", x=x0 + 1.5 * k, y=y0 + 0.5 * k,
+                         button="left", buttons=1, modifiers=8)
+            browser.frames(1)
+        browser.send("Input.dispatchMouseEvent", type="mouseReleased", x=x0 + 150, y=y0 + 50, button="left",
+                     buttons=0, clickCount=1, modifiers=8)
+        browser.wait_for(f"{V}.settled()", 30)
+    largest = int(np.argmax([n for _, n in runs]))
+    order = [largest] + [k for k in range(len(runs)) if k != largest]
+    with _Kind(traced, browser, "run_selection", kinds) as kind:
+        for k in order:
+            _change(browser, "run", k)
+            browser.wait_for(f"{V}.settled()", 30)
+            browser.frames(1)
+        kind.extra = {"runs": [runs[k][0] for k in order], "largest_samples": runs[largest][1],
+                      "largest_drawn_vertices": None}
+    _change(browser, "run", largest)
+    browser.wait_for(f"{V}.settled()", 30)
+    if not traced:
+        kinds["run_selection"]["largest_drawn_vertices"] = browser.evaluate(f"{V}.runPieces().vertices")
+    with _Kind(traced, browser, "playback", kinds) as kind:
+        browser.evaluate(f"{V}.state.speed = 1; {V}.play()")
+        n0 = browser.evaluate(f"{V}.stats.frames.length")
+        time.sleep(2.0)
+        kind.extra = {"playback_frames": _summary(browser.evaluate(f"{V}.stats.frames.slice({n0})")),
+                      "rate": browser.evaluate("document.getElementById('rate').textContent")}
+        browser.evaluate(f"{V}.pause()")
+    start = browser.evaluate(f"{V}.mapsInfo().current").split(",")
+    walk = _gray_walk([int(v) for v in start])
+    with _Kind(traced, browser, "mode_switch_cold", kinds) as kind:
+        browser.evaluate(f"{V}.dropMaps()")
+        t_switch = time.perf_counter()
+        _change(browser, *walk[0])
+        # (mapShown: what the last frame showed -- until the switch's frame, the old mode's map)
+        browser.wait_for(f"{V}.mapShown() !== null && {V}.mapShown().key === {V}.mapsInfo().current", 60)
+        coarse_s = time.perf_counter() - t_switch
+        browser.wait_for(f"{V}.settled()", 60)
+        kind.extra = {"to_first_map_ms": round(1000 * coarse_s, 1),
+                      "to_finest_map_ms": round(1000 * (time.perf_counter() - t_switch), 1),
+                      "fields_ms": round(float(browser.evaluate(f"{V}.fieldsMs()")), 1)}
+    browser.wait_for(f"!{V}.mapsInfo().pending", 120)
+    with _Kind(traced, browser, "mode_switch", kinds) as kind:
+        shown = []
+        for step in walk[1:] + walk[:1] + walk[1:] + walk[:1]:
+            _change(browser, *step)
+            browser.wait_for(f"{V}.settled()", 30)
+            shown.append(browser.evaluate(f"{V}.mapShown().key === {V}.mapsInfo().current"))
+        kind.extra = {"switches": len(shown), "modes": 8, "shown_map_of_current_mode": all(shown)}
 
 
 def bench_viewer() -> dict:
@@ -159,76 +250,8 @@ def bench_viewer() -> dict:
             browser.wait_for(f"!{V}.mapsInfo().pending", 120)
             ahead_s = time.perf_counter() - t0
             ahead = _summary(browser.evaluate(f"{V}.stats.slices"))
-            runs = browser.evaluate(f"{V}.runs.map(function (r) {{ return [r.name, r.n]; }})")
-            path = robot.tool_position(np.radians(np.column_stack([np.linspace(150, 110, 5), np.linspace(30, 70, 5)])))
-            pix = [browser.evaluate(f"{V}.worldToClient({float(x)!r}, {float(y)!r})") for x, y in path]
-            with _Kind(browser, "drag", kinds):
-                browser.mouse("mousePressed", *pix[0])
-                for a, b in zip(pix[:-1], pix[1:]):
-                    for s in np.linspace(0, 1, 101)[1:]:
-                        browser.mouse("mouseMoved", a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]))
-                browser.mouse("mouseReleased", *pix[-1], buttons=0)
-                browser.frames(2)
-            with _Kind(browser, "slider", kinds):
-                for k in range(100):
-                    _change(browser, "psi11", 140.0 - 0.2 * k)
-                    browser.frames(1)
-            with _Kind(browser, "zoom", kinds):
-                for k in range(60):
-                    browser.send("Input.dispatchMouseEvent", type="mouseWheel", x=float(pix[-1][0]), y=float(pix[-1][1]),
-                                 deltaX=0.0, deltaY=-40.0 if k < 30 else 25.0)
-                    browser.frames(1)
-                browser.wait_for(f"{V}.settled()", 30)
-            with _Kind(browser, "pan", kinds):
-                x0, y0 = pix[0]
-                browser.send("Input.dispatchMouseEvent", type="mousePressed", x=x0, y=y0, button="left", buttons=1,
-                             clickCount=1, modifiers=8)
-                for k in range(1, 101):
-                    browser.send("Input.dispatchMouseEvent", type="mouseMoved", x=x0 + 1.5 * k, y=y0 + 0.5 * k,
-                                 button="left", buttons=1, modifiers=8)
-                    browser.frames(1)
-                browser.send("Input.dispatchMouseEvent", type="mouseReleased", x=x0 + 150, y=y0 + 50, button="left",
-                             buttons=0, clickCount=1, modifiers=8)
-                browser.wait_for(f"{V}.settled()", 30)
-            largest = int(np.argmax([n for _, n in runs]))
-            order = [largest] + [k for k in range(len(runs)) if k != largest]
-            with _Kind(browser, "run_selection", kinds) as kind:
-                for k in order:
-                    _change(browser, "run", k)
-                    browser.wait_for(f"{V}.settled()", 30)
-                    browser.frames(1)
-                kind.extra = {"runs": [runs[k][0] for k in order], "largest_samples": runs[largest][1],
-                              "largest_drawn_vertices": None}
-            _change(browser, "run", largest)
-            browser.wait_for(f"{V}.settled()", 30)
-            kinds["run_selection"]["largest_drawn_vertices"] = browser.evaluate(f"{V}.runPieces().vertices")
-            with _Kind(browser, "playback", kinds) as kind:
-                browser.evaluate(f"{V}.state.speed = 1; {V}.play()")
-                n0 = browser.evaluate(f"{V}.stats.frames.length")
-                time.sleep(2.0)
-                kind.extra = {"playback_frames": _summary(browser.evaluate(f"{V}.stats.frames.slice({n0})")),
-                              "rate": browser.evaluate("document.getElementById('rate').textContent")}
-                browser.evaluate(f"{V}.pause()")
-            start = browser.evaluate(f"{V}.mapsInfo().current").split(",")
-            walk = _gray_walk([int(v) for v in start])
-            with _Kind(browser, "mode_switch_cold", kinds) as kind:
-                browser.evaluate(f"{V}.dropMaps()")
-                t_switch = time.perf_counter()
-                _change(browser, *walk[0])
-                browser.wait_for(f"{V}.mapShown() !== null", 60)
-                coarse_s = time.perf_counter() - t_switch
-                browser.wait_for(f"{V}.settled()", 60)
-                kind.extra = {"to_first_map_ms": round(1000 * coarse_s, 1),
-                              "to_finest_map_ms": round(1000 * (time.perf_counter() - t_switch), 1),
-                              "fields_ms": round(float(browser.evaluate(f"{V}.fieldsMs()")), 1)}
-            browser.wait_for(f"!{V}.mapsInfo().pending", 120)
-            with _Kind(browser, "mode_switch", kinds) as kind:
-                shown = []
-                for step in walk[1:] + walk[:1] + walk[1:] + walk[:1]:
-                    _change(browser, *step)
-                    browser.wait_for(f"{V}.settled()", 30)
-                    shown.append(browser.evaluate(f"{V}.mapShown().key === {V}.mapsInfo().current"))
-                kind.extra = {"switches": len(shown), "modes": 8, "shown_map_of_current_mode": all(shown)}
+            for traced in (False, True):  # page frames untraced (tracing slows the page), then traced
+                _interactions(browser, robot, kinds, traced)
             errors = browser.errors()
         finally:
             browser.close()
