@@ -86,17 +86,24 @@ def bench_long_stream() -> dict:
 
 
 def bench_ordering() -> dict:
-    """Order the synthetic 31,751-line sheet (k-d tree nearest neighbour + 2-opt, 2 s budget)."""
-    from fivebar.runtime.drawing.order import apply_order, plan_order
+    """Order the synthetic 31,751-line sheet (k-d tree nearest neighbour + 2-opt bounded by
+    work), twice: the wall time, and whether the two orders are identical."""
+    from fivebar.runtime.drawing.order import TWO_OPT_EVALUATIONS, apply_order, plan_order
     lines = silkscreen_lines()
     t0 = time.perf_counter()
     steps, stats = plan_order(lines, start=(0.0, 0.0), join_tol=0.05)
     apply_order(lines, steps, 0.05)
     wall = time.perf_counter() - t0
+    again, _ = plan_order(lines, start=(0.0, 0.0), join_tol=0.05)
     return {
         "lines": len(lines),
         "order_wall_s": wall,
-        "two_opt_budget_s": 2.0,
+        "two_opt_evaluations_bound": TWO_OPT_EVALUATIONS,
+        "two_opt_evaluations": stats["two_opt_evaluations"],
+        "two_opt_passes": stats["two_opt_passes"],
+        "two_opt_converged": stats["two_opt_converged"],
+        "two_opt_wall_s": stats["two_opt_s"],
+        "same_order_twice": again == steps,
         "strokes_after_joining": stats["strokes"],
         "travel_file_order_mm": stats["travel_file_order"],
         "travel_nearest_neighbour_mm": stats["travel_nearest_neighbour"],

@@ -34,7 +34,7 @@ def _as_set(strokes):
 def test_every_stroke_once_and_near_the_optimum(seed):
     strokes = _random_segments(5, seed)
     start = (0.0, 0.0)
-    steps, stats = plan_order(strokes, start=start, join_tol=1e-12, budget_s=1.0)
+    steps, stats = plan_order(strokes, start=start, join_tol=1e-12, two_opt_evaluations=10**6)
     out = apply_order(strokes, steps, 1e-12)
     assert sorted(st.index for st in steps) == list(range(5))
     assert _as_set(out) == _as_set([s for s, _ in strokes])
@@ -61,8 +61,8 @@ def test_shuffled_collinear_segments_are_drawn_in_a_row():
 
 def test_two_opt_improves_on_nearest_neighbour():
     strokes = _random_segments(400, 7)
-    _, nn = plan_order(strokes, start=(0, 0), budget_s=0.0)
-    _, opt = plan_order(strokes, start=(0, 0), budget_s=2.0)
+    _, nn = plan_order(strokes, start=(0, 0), two_opt_evaluations=0)
+    _, opt = plan_order(strokes, start=(0, 0), two_opt_evaluations=10**6)
     assert nn["travel"] == pytest.approx(nn["travel_nearest_neighbour"])
     assert opt["travel"] < 0.97 * nn["travel"]
     assert opt["travel_file_order"] > 2 * opt["travel"]
@@ -79,3 +79,18 @@ def test_ends_within_the_tolerance_are_joined_and_closed_strokes_rotate():
     np.testing.assert_allclose(out[0], np.concatenate([a, b[1:]]))
     np.testing.assert_allclose(out[1][0], out[1][-1])
     assert len(out[1]) == 5
+
+
+def test_the_order_is_the_same_every_run_and_bounded_by_work():
+    # A bound that stops the 2-opt mid-pass: the order is then decided by the work done,
+    # not by the wall clock -- two plans of the same strokes are identical, and a larger
+    # bound (more work) never gives a longer travel.
+    strokes = _random_segments(3000, 3)
+    small = 20_000
+    a_steps, a = plan_order(strokes, start=(0, 0), two_opt_evaluations=small)
+    b_steps, b = plan_order(strokes, start=(0, 0), two_opt_evaluations=small)
+    assert a_steps == b_steps
+    assert a["two_opt_evaluations"] >= small and not a["two_opt_converged"]
+    assert a["two_opt_evaluations"] < small + 40          # stops at the first check past the bound
+    _, full = plan_order(strokes, start=(0, 0), two_opt_evaluations=10**7)
+    assert full["two_opt_converged"] and full["travel"] < a["travel"] <= a["travel_nearest_neighbour"]

@@ -32,7 +32,7 @@ import numpy as np
 from .defaults import DEFAULT_PEN_WIDTH, DEFAULT_TOLERANCE
 from .dxf import DrawingError, DrawingWarning, flatten, read_dxf
 from .fit import board_joint_limits, DEFAULT_CONDITIONING, Transform, fit_drawing
-from .order import apply_order, plan_order, plan_passes, travel_length
+from .order import TWO_OPT_EVALUATIONS, apply_order, plan_order, plan_passes, travel_length
 from .trajectory import Limits, plan as make_plan
 
 __all__ = ["DrawResult", "DrawingRunError", "prepare", "draw", "DEFAULT_TOLERANCE", "SUMMARY_KEYS", "TRACE_COLUMNS"]
@@ -148,7 +148,7 @@ def _dash_splitter(infos, scale, min_period):
 
 
 def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAULT_CONDITIONING, rotation="best",
-            scale=None, true_size=False, sheet=True, order_budget_s=2.0, start_q=None, progress=None,
+            scale=None, true_size=False, sheet=True, two_opt_evaluations=TWO_OPT_EVALUATIONS, start_q=None, progress=None,
             content: Content | None = None):
     """Read, flatten at ``tolerance`` (m, at the final size), order and fit a DXF drawing.
 
@@ -157,7 +157,7 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
     neither: the largest scale that fits. ``sheet``: keep the drawing's convex hull usable
     too (see :func:`fit_drawing`). The strokes are ordered once (:mod:`.order`: from the
     robot's start pose, ``start_q`` default the calibration pose, 2-opt bounded by
-    ``order_budget_s`` s). ``content``: what is drawn (:class:`Content`). Returns (drawing,
+    ``two_opt_evaluations`` candidate moves: the same order on every run). ``content``: what is drawn (:class:`Content`). Returns (drawing,
     strokes_m, transform, fit info); the info holds ``ordering`` (travel in m as in the
     file, after nearest neighbour, after 2-opt; the passes).
     """
@@ -190,7 +190,7 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
         # (the fit after the ordering checks every point).
         rough_path = _hull_outline(np.concatenate([p for p, _ in rough]))
     else:
-        steps0, _ = plan_order(rough, budget_s=0.0)
+        steps0, _ = plan_order(rough, two_opt_evaluations=0)
         rough_path = _path_with_travels(apply_order(rough, steps0, 1e-6 * drawing.extent))
     rough_fit = fit_drawing(robot, rough_path, min_conditioning, rotation, scale=requested, sheet=sheet)[0]
     rotation = rough_fit.rotation_rad  # "auto" / "best" is decided once, on the rough flattening
@@ -203,10 +203,11 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
             t1 = time.perf_counter()
             if content.passes:
                 keys = [i.layer if content.passes == "layer" else i.color for i in infos]
-                steps, ostats, passes = plan_passes(flat, keys, start_units, tolerance / s_flat, order_budget_s)
+                steps, ostats, passes = plan_passes(flat, keys, start_units, tolerance / s_flat,
+                                                             two_opt_evaluations)
             else:
                 steps, ostats = plan_order(flat, start=start_units, join_tol=tolerance / s_flat,
-                                           budget_s=order_budget_s)
+                                           two_opt_evaluations=two_opt_evaluations)
             n_ordered = len(flat)
             t_order = time.perf_counter() - t1
             say(f"ordered {len(flat)} curves into {ostats['strokes']} strokes in {t_order:.1f} s")
@@ -224,6 +225,7 @@ def prepare(dxf_path, robot, tolerance=DEFAULT_TOLERANCE, min_conditioning=DEFAU
         "travel_nearest_neighbour_m": ostats["travel_nearest_neighbour"] * tr.scale,
         "travel_planned_m": travel_length(strokes_m, start_xy),
         "curves": ostats["strokes_in"], "strokes": len(strokes_m), "two_opt_s": ostats["two_opt_s"],
+        "two_opt_evaluations": ostats.get("two_opt_evaluations"),
         "wall_s": t_order,
     }
     if passes:

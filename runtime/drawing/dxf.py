@@ -627,10 +627,11 @@ def flatten(drawing: Drawing, distance: float, pen_width: float | None = None, f
     return (out, infos) if with_info else out
 
 
-def order_strokes(strokes, start=None, join_tol: float | None = None, budget_s: float = 2.0) -> list[np.ndarray]:
+def order_strokes(strokes, start=None, join_tol: float | None = None,
+                  two_opt_evaluations: int | None = None) -> list[np.ndarray]:
     """Order and join strokes [(points (n, 2), closed)] to keep pen-up travel short: see
     :func:`fivebar.runtime.drawing.order.order_strokes` (k-d tree nearest neighbour from
     ``start``, default the lower-left corner, then 2-opt; strokes meeting within
     ``join_tol``, default 1e-6 of the extent, joined). Returns a list of (n, 2) arrays."""
-    from .order import order_strokes as _order
-    return _order(strokes, start, join_tol, budget_s)
+    from .order import TWO_OPT_EVALUATIONS, order_strokes as _order
+    return _order(strokes, start, join_tol, TWO_OPT_EVALUATIONS if two_opt_evaluations is None else two_opt_evaluations)

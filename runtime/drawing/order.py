@@ -5,7 +5,8 @@ helps, and ordered by nearest neighbour from the robot's start point over a k-d 
 the stroke ends (``scipy.spatial.cKDTree``; rebuilt over the strokes still left whenever
 half of its points are used, so every query stays local), then improved by 2-opt over the
 nearest-neighbour lists of the stroke ends (reversing a run of strokes reverses each of
-them; only moves that shorten the travel are taken), bounded in time.
+them; only moves that shorten the travel are taken), bounded by work (candidate moves
+evaluated), not by time: the same drawing gets the same order on any machine, at any load.
 
 The order is computed once per drawing, as a list of :class:`Step` (which curve, which way
 round, where a closed one starts), and applied to any flattening of the same curves by
@@ -22,7 +23,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["Step", "plan_order", "plan_passes", "apply_order", "travel_length", "order_strokes"]
+__all__ = ["Step", "plan_order", "plan_passes", "apply_order", "travel_length", "order_strokes",
+           "TWO_OPT_EVALUATIONS"]
+
+#: Work bound of the 2-opt: candidate moves evaluated at most (per drawing or pass). About
+#: 1-2 s of Python on one core of the 2-core machine (bench/drawing.py ``ordering``); small
+#: drawings converge long before it.
+TWO_OPT_EVALUATIONS = 2_000_000
 
 
 @dataclass(frozen=True)
@@ -124,8 +131,10 @@ def _nearest_neighbour(A, B, closed, start, join_tol=0.0):
     return order, reverse
 
 
-def _two_opt(A, B, order, reverse, start, budget_s, neighbours=8):
-    """Improve the order by 2-opt moves (reverse a run of the sequence), bounded in time.
+def _two_opt(A, B, order, reverse, start, max_evaluations, neighbours=8):
+    """Improve the order by 2-opt moves (reverse a run of the sequence), at most
+    ``max_evaluations`` candidate moves evaluated (so the result does not depend on the
+    machine's speed or load). Returns (order, reverse, evaluations, passes).
 
     Position p draws stroke order[p] from its entry point to its exit point; exit(-1) is
     ``start``. Reversing positions i..j replaces the travels exit(i-1) -> entry(i) and
@@ -136,9 +145,9 @@ def _two_opt(A, B, order, reverse, start, budget_s, neighbours=8):
     at p-1 (j = p-1, i among the strokes near entry(p)). The gain is computed exactly; the
     best of each travel's candidates is taken when it is positive."""
     m = len(order)
-    if m < 3 or budget_s <= 0:
-        return order, reverse
-    t_end = time.perf_counter() + budget_s
+    if m < 3 or max_evaluations <= 0:
+        return order, reverse, 0, 0
+    evaluations, passes = 0, 0
     ends = np.concatenate([A, B])
     k = min(neighbours + 1, len(ends))
     _, near = cKDTree(ends).query(ends, k=k)
@@ -169,20 +178,24 @@ def _two_opt(A, B, order, reverse, start, budget_s, neighbours=8):
         return m + s if at_b else s
 
     improved = True
-    while improved and time.perf_counter() < t_end:
+    while improved and evaluations < max_evaluations:
         improved = False
+        passes += 1
         pos = np.empty(m, int)
         pos[order] = np.arange(m)
         for p in range(m):
-            if (p & 127) == 0 and time.perf_counter() > t_end:
+            if evaluations >= max_evaluations:
                 break
             prev, ep = exit_(p - 1), entry(p)
             d_old = d(prev, ep)
             if d_old <= 1e-15:
                 continue
             best, move = 1e-12 * (1 + d_old), None
+            cands = near[end_id(p - 1, 1)] if p > 0 else start_near
+            back = near[end_id(p, 0)]
+            evaluations += len(cands) + len(back)
             # Runs p..j: new travels prev -> exit(j), entry(p) -> entry(j+1).
-            for s in (near[end_id(p - 1, 1)] if p > 0 else start_near):
+            for s in cands:
                 j = int(pos[s])
                 if j < p:
                     continue
@@ -197,7 +210,7 @@ def _two_opt(A, B, order, reverse, start, budget_s, neighbours=8):
                 if gain > best:
                     best, move = gain, (p, j)
             # Runs i..p-1: new travels exit(i-1) -> exit(p-1), entry(i) -> entry(p).
-            for s in near[end_id(p, 0)]:
+            for s in back:
                 i = int(pos[s])
                 if i >= p:
                     continue
@@ -215,10 +228,10 @@ def _two_opt(A, B, order, reverse, start, budget_s, neighbours=8):
                 reverse[i:j + 1] = ~reverse[i:j + 1][::-1]
                 pos[order[i:j + 1]] = np.arange(i, j + 1)
                 improved = True
-    return order, reverse
+    return order, reverse, evaluations, passes
 
 
-def plan_order(strokes, start=None, join_tol=None, budget_s=2.0, closed_rotation=True):
+def plan_order(strokes, start=None, join_tol=None, two_opt_evaluations=TWO_OPT_EVALUATIONS, closed_rotation=True):
     """The order of ``strokes`` [(points (n, 2), closed)] that keeps travel short.
 
     Parameters
@@ -228,8 +241,9 @@ def plan_order(strokes, start=None, join_tol=None, budget_s=2.0, closed_rotation
         corner of the drawing.
     join_tol : float, optional
         Ends closer than this count as meeting (no travel); default 1e-6 of the extent.
-    budget_s : float
-        Wall-time bound of the 2-opt improvement (s).
+    two_opt_evaluations : int
+        Work bound of the 2-opt improvement: candidate moves evaluated at most (0: nearest
+        neighbour only). A bound on work, not time, so that the order is reproducible.
     closed_rotation : bool
         Start each closed stroke at its vertex nearest to where the pen arrives from.
 
@@ -238,7 +252,8 @@ def plan_order(strokes, start=None, join_tol=None, budget_s=2.0, closed_rotation
     steps : list of Step
     stats : dict with ``travel_file_order`` (strokes as in the file, from ``start``),
         ``travel_nearest_neighbour``, ``travel`` (after 2-opt), drawing units; ``strokes_in``,
-        ``strokes`` (after joining), ``two_opt_s``.
+        ``strokes`` (after joining), ``two_opt_s`` (its wall time), ``two_opt_evaluations``,
+        ``two_opt_passes``, ``two_opt_converged`` (no improving move left within the bound).
     """
     strokes = [(np.asarray(p, float), bool(c)) for p, c in strokes]
     if not strokes:
@@ -255,7 +270,7 @@ def plan_order(strokes, start=None, join_tol=None, budget_s=2.0, closed_rotation
     order, reverse = _nearest_neighbour(A, B, closed, start, max(join_tol, 1e-9 * extent))
     nn_travel = _travel(A, B, order, reverse, start)
     t0 = time.perf_counter()
-    order, reverse = _two_opt(A, B, order, reverse, start, budget_s)
+    order, reverse, evaluations, passes = _two_opt(A, B, order, reverse, start, int(two_opt_evaluations))
     t_opt = time.perf_counter() - t0
     steps = []
     pen = start
@@ -272,7 +287,8 @@ def plan_order(strokes, start=None, join_tol=None, budget_s=2.0, closed_rotation
     out = apply_order(strokes, steps, join_tol)
     stats = {"travel_file_order": file_travel, "travel_nearest_neighbour": nn_travel,
              "travel": travel_length(out, start), "strokes_in": len(strokes), "strokes": len(out),
-             "two_opt_s": t_opt, "join_tol": join_tol}
+             "two_opt_s": t_opt, "two_opt_evaluations": evaluations, "two_opt_passes": passes,
+             "two_opt_converged": bool(evaluations < two_opt_evaluations), "join_tol": join_tol}
     return steps, stats
 
 
@@ -307,7 +323,7 @@ def apply_order(strokes, steps, join_tol, split=None):
     return [np.concatenate(parts) for parts in out]
 
 
-def plan_passes(strokes, keys, start=None, join_tol=None, budget_s=2.0):
+def plan_passes(strokes, keys, start=None, join_tol=None, two_opt_evaluations=TWO_OPT_EVALUATIONS):
     """Order strokes in passes: all strokes of the first key (sorted), then the next...,
     each pass ordered by :func:`plan_order` from where the last one ended.
 
@@ -323,7 +339,7 @@ def plan_passes(strokes, keys, start=None, join_tol=None, budget_s=2.0):
     for k in names:
         idx = groups[k]
         sub = [strokes[i] for i in idx]
-        st, stats = plan_order(sub, start=pen, join_tol=join_tol, budget_s=budget_s / len(names))
+        st, stats = plan_order(sub, start=pen, join_tol=join_tol, two_opt_evaluations=two_opt_evaluations // len(names))
         passes.append({"key": k, "curves": len(idx), "first_step": len(steps)})
         steps += [Step(idx[s.index], s.reverse, s.start) for s in st]
         for name in total:
@@ -334,8 +350,8 @@ def plan_passes(strokes, keys, start=None, join_tol=None, budget_s=2.0):
     return steps, total, passes
 
 
-def order_strokes(strokes, start=None, join_tol=None, budget_s=2.0):
+def order_strokes(strokes, start=None, join_tol=None, two_opt_evaluations=TWO_OPT_EVALUATIONS):
     """Order and join strokes [(points (n, 2), closed)]: list of (n, 2) arrays (see :func:`plan_order`)."""
     strokes = [(np.asarray(p, float), bool(c)) for p, c in strokes]
-    steps, stats = plan_order(strokes, start, join_tol, budget_s)
+    steps, stats = plan_order(strokes, start, join_tol, two_opt_evaluations)
     return apply_order(strokes, steps, stats.get("join_tol", 0.0)) if steps else []
