@@ -65,3 +65,45 @@ def test_progress_reported_while_streaming(setup):
     n = len(p.t)
     assert trace.failure is None and len(trace.t) == n
     assert [k for k, _ in calls] == list(range(500, n + 1, 500)) and all(m == n for _, m in calls)
+
+
+def test_the_scalar_pid_is_the_generated_law_bit_for_bit():
+    # The client runs the generated NumPy law's own code on floats (runtime/drawing/scalar.py):
+    # over random inputs and every branch (saturated or not, signs agreeing or not) the
+    # results equal the NumPy law's exactly.
+    from fivebar.generated import laws
+    from fivebar.runtime.drawing.scalar import scalar_law
+    f = scalar_law(laws.pid_step)
+    rng = np.random.default_rng(5)
+    x = rng.normal(size=(4000, 8)) * [1e-3, 1e-3, 1e-3, 1e-1, 3.0, 10.0, 0.05, 0.05]
+    x[::7, 0] = 0.0                                   # sign(e) = 0
+    limit = np.where(rng.random(4000) < 0.5, 1e-3, 10.0)  # half of them saturated
+    ref = laws.pid_step(x[:, 0], x[:, 1], x[:, 2], x[:, 3], x[:, 4], x[:, 5], x[:, 6], x[:, 7], 1e-3, 0.3, limit)
+    got = np.array([f(*map(float, row), 1e-3, 0.3, float(lim)) for row, lim in zip(x, limit)])
+    np.testing.assert_array_equal(got, np.stack(ref, -1))
+    held = ref[1] == x[:, 2]
+    assert 0.1 < held.mean() < 0.9                    # both branches of the conditional integration
+
+
+def test_a_scalar_law_fails_at_once_on_numpy_it_lacks():
+    from fivebar.runtime.drawing.scalar import scalar_law
+
+    def law(x):
+        return np.fft.fft(x)
+    with pytest.raises(AttributeError, match="numpy.fft"):
+        scalar_law(law)
+
+
+def test_chunks_and_a_trace_file_change_nothing(setup, tmp_path):
+    # Chunk boundaries (feed-forward per chunk, the PID's state carried over) and the trace
+    # written to a file chunk by chunk give the trace of one chunk in memory, bit for bit.
+    robot, strokes, p = setup
+    quarc.configure(robot=robot)
+    ref = stream(robot, p)
+    quarc.configure(robot=robot)
+    got = stream(robot, p, chunk=97, trace_file=tmp_path / "trace.bin")
+    assert got.path == tmp_path / "trace.bin" and got.failure is None
+    np.testing.assert_array_equal(got.q, ref.q)
+    np.testing.assert_array_equal(got.volts, ref.volts)
+    np.testing.assert_allclose(got.t, ref.t, atol=1e-12)
+    assert (tmp_path / "trace.bin").stat().st_size == len(p.t) * 5 * 8

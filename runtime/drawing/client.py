@@ -21,6 +21,7 @@ Controllers (``controller=``), all per joint on the motor side (volts = K_tt u, 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -29,8 +30,14 @@ from fivebar.generated import laws
 from ..errors import FivebarError
 from ..tuning import TABLE13_GAINS
 from .defaults import CONTROLLERS
+from .scalar import scalar_law
 
-__all__ = ["CONTROLLERS", "Trace", "stream", "DEFAULT_GAINS", "friction_compensation"]
+__all__ = ["CONTROLLERS", "Trace", "stream", "DEFAULT_GAINS", "friction_compensation", "setpoint_chunks",
+           "CHUNK_SAMPLES"]
+
+#: Samples per chunk of set-points and of the trace (the client's working memory is a few
+#: chunks, whatever the drawing's length, when the plan and the trace are streamed).
+CHUNK_SAMPLES = 4096
 
 #: (kp, ki, kd) per joint [11, 21], motor side per rad, of the default "pid+ff" controller.
 #: Table 13's Kp x 2, Ki 10 (Table 13: 0.1) against the joints' sticking, Kd / 2 (the
@@ -45,13 +52,17 @@ CT_INTEGRAL = 5.0
 
 @dataclass
 class Trace:
-    """What the board saw: t (n,) s, q (n, 2) rad from the encoders, volts (n, 2) written."""
+    """What the board saw: t (n,) s, q (n, 2) rad from the encoders, volts (n, 2) written.
+
+    With ``stream(..., trace_file=PATH)`` the arrays are read-only memory maps of that file
+    (``path``): records of (t, q11, q21, v11, v21) float64, written chunk by chunk."""
 
     t: np.ndarray
     q: np.ndarray
     volts: np.ndarray
     controller: str
     failure: str | None = None
+    path: Path | None = None
 
 
 def friction_compensation(params, qd_ref, rate_band=2e-3):
@@ -64,16 +75,64 @@ def friction_compensation(params, qd_ref, rate_band=2e-3):
     return np.asarray(params.viscous) * qd_ref + np.asarray(params.coulomb) * np.tanh(qd_ref / rate_band)
 
 
-def _feedforward_motor(robot, plan):
-    """Motor torque feedforward (n, 2) N m along the plan (model + friction, breakaway)."""
+def _feedforward_motor(robot, q, qd, qdd):
+    """Motor torque feedforward (m, 2) N m along set-points (m, 2) (model + friction), in batch."""
     from .trajectory import drive_torque
     P = robot.parameters
-    tau = drive_torque(robot, plan.q, plan.qd, plan.qdd, friction=False) + friction_compensation(P, plan.qd)
+    tau = drive_torque(robot, q, qd, qdd, friction=False) + friction_compensation(P, qd)
     return tau / P.gear_ratio
 
 
+def setpoint_chunks(plan, size=CHUNK_SAMPLES):
+    """The plan's set-points in chunks: (k0, q (m, 2), qd, qdd, pen (m,)) from sample k0.
+
+    A :class:`~.trajectory.Plan` is sliced (views); a plan with a ``chunks(size)`` method
+    (:class:`~.trajectory.StreamedPlan`) computes them chunk by chunk."""
+    if hasattr(plan, "chunks"):
+        yield from plan.chunks(size)
+        return
+    n = len(plan.t)
+    for k0 in range(0, n, size):
+        k1 = min(n, k0 + size)
+        yield k0, plan.q[k0:k1], plan.qd[k0:k1], plan.qdd[k0:k1], plan.pen[k0:k1]
+
+
+class _TraceStore:
+    """The trace, chunk by chunk: in memory (arrays of the plan's length) or appended to a
+    file (records t, q (2), volts (2) float64; only the chunk being filled in memory)."""
+
+    def __init__(self, n, dt, path=None):
+        self.n, self.dt, self.path, self.got = n, dt, None if path is None else Path(path), 0
+        if self.path is None:
+            self.q, self.v = np.zeros((n, 2)), np.zeros((n, 2))
+        else:
+            self.fh = open(self.path, "wb")
+
+    def put(self, k0, q, v):
+        """Rows k0 .. k0 + len(q) - 1."""
+        m = len(q)
+        if self.path is None:
+            self.q[k0:k0 + m], self.v[k0:k0 + m] = q, v
+        else:
+            rec = np.empty((m, 5))
+            rec[:, 0] = self.dt * np.arange(k0, k0 + m)
+            rec[:, 1:3], rec[:, 3:5] = q, v
+            self.fh.write(rec.tobytes())
+        self.got = k0 + m
+
+    def trace(self, plan_t, controller, failure):
+        got = self.got
+        if self.path is None:
+            return Trace(t=plan_t[:got].copy(), q=self.q[:got], volts=self.v[:got], controller=controller,
+                         failure=failure)
+        self.fh.close()
+        rec = np.memmap(self.path, dtype=np.float64, mode="r", shape=(got, 5)) if got else np.zeros((0, 5))
+        return Trace(t=rec[:, 0], q=rec[:, 1:3], volts=rec[:, 3:5], controller=controller, failure=failure,
+                     path=self.path)
+
+
 def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_module=None, card_id="0",
-           velocity_cutoff=None, progress=None, pen_lift=None) -> Trace:
+           velocity_cutoff=None, progress=None, pen_lift=None, trace_file=None, chunk=CHUNK_SAMPLES) -> Trace:
     """Draw ``plan`` through a HIL board; returns the encoder trace.
 
     Parameters
@@ -81,9 +140,10 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     robot : Robot
         Model for the feedforward / computed torque (the board's emulated rig is set up
         by ``fivebar.runtime.quarc.configure``).
-    plan : Plan
-        From :func:`fivebar.runtime.drawing.trajectory.plan`; its first set-point is the
-        calibration pose the encoders are zeroed at.
+    plan : Plan or StreamedPlan
+        From :func:`fivebar.runtime.drawing.trajectory.plan` (or ``plan_streamed``, whose
+        set-points are computed chunk by chunk); its first set-point is the calibration
+        pose the encoders are zeroed at.
     controller : "pid+ff" | "pid" | "computed-torque"
     gains : ((kp11, kp21), (ki11, ki21), (kd11, kd21)), optional
         Motor side per rad; DEFAULT_GAINS for "pid+ff", Table 13's otherwise.
@@ -98,6 +158,16 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
         (Ctrl-C) ends the run like a board error: the trace so far, ``failure`` saying so.
     pen_lift : PenLift, optional
         Its output is written at every change of ``plan.pen`` (:mod:`.pen`); up at the end.
+    trace_file : path, optional
+        Write the trace to this file chunk by chunk (the returned arrays map it), so that
+        the memory the run holds does not grow with its length.
+    chunk : int
+        Samples per chunk of set-points (feed-forward computed per chunk, in batch) and of
+        the trace.
+
+    Per sample only the board calls and the PID run in Python (the feed-forward of a
+    chunk is computed in batch before it; the PID is the generated law on floats,
+    :mod:`.scalar`); the computed-torque controller evaluates the model per sample.
     """
     if controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
@@ -112,19 +182,10 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
         ki_t = np.full(2, float(ki))
     ktt, vmax, N = P.torque_to_voltage, P.dac_range, P.gear_ratio
     n = len(plan.t)
-    freq = 1.0 / plan.dt
     dt = plan.dt
+    freq = 1.0 / dt
     cpr = P.counts_per_rev
     zero = np.asarray(plan.q[0], float)
-    ff = _feedforward_motor(robot, plan) if controller == "pid+ff" else None
-    fric = friction_compensation(P, plan.qd) if controller == "computed-torque" else None
-    reflected = P.gear_ratio**2 * P.rotor_inertia
-    # Computed torque: a joint-side PID in 1/s^2 (wn^2), 1/s (2 zeta wn), 1/s^3 through the
-    # inertia (wn T = 0.3 at 1 kHz; 400 rad/s still stable on the emulated rig).
-    wn = CT_NATURAL_FREQUENCY
-    ct_kp, ct_kd, ct_ki = wn**2, 2 * CT_DAMPING * wn, CT_INTEGRAL * wn**2
-    alpha = float(laws.filter_coefficient(P.velocity_cutoff if velocity_cutoff is None else velocity_cutoff, dt))
-    # The PID's derivative filter from the description's cut-off and this sample rate, as control.PID.
     alpha_d = float(laws.filter_coefficient(P.derivative_cutoff, dt))
     limit = vmax / ktt
 
@@ -132,60 +193,43 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     channels = np.array([0, 1], dtype=np.uint32)
     counts = np.zeros(2, dtype=np.int32)
     volts = np.zeros(2, dtype=np.float64)
-    q_log = np.zeros((n, 2))
-    v_log = np.zeros((n, 2))
+    store = _TraceStore(n, dt, trace_file)
     task = None
-    got = 0
     k = 0
     failure = None
+    qbuf = np.zeros((max(1, int(chunk)), 2))
+    vbuf = np.zeros((max(1, int(chunk)), 2))
+    filled = [0, 0]   # (chunk start k0, rows filled) of the buffers not yet stored
     try:
         card.write_analog(channels, 2, volts)
         card.set_encoder_counts(channels, 2, np.zeros(2, dtype=np.int32))
+        chunks = setpoint_chunks(plan, int(chunk))
+        k0, q_r, qd_r, qdd_r, pen_r = next(chunks)
         if pen_lift is not None:
             pen_lift.setup(card, getattr(hil_module, "amplifier_enable_channel", None))
-            pen_lift.write(card, bool(plan.pen[0]))
+            pen_lift.write(card, bool(pen_r[0]))
         task = card.task_create_encoder_reader(max(1, int(freq / 10)), channels, 2)
-        integral = np.zeros(2)
-        prev_e = np.zeros(2)
-        prev_q = zero.copy()
-        qd_f = np.zeros(2)
-        d_f = np.zeros(2)
-        q_log[0] = zero
+        ff = _feedforward_motor(robot, q_r, qd_r, qdd_r) if controller == "pid+ff" else None
         # Sample k measures the pose at t_k and sets the volts held over [t_k, t_k+1].
         if ff is not None:
             volts[:] = np.clip(ff[0] * ktt, -vmax, vmax)
         card.write_analog(channels, 2, volts)
-        v_log[0] = volts
+        qbuf[0], vbuf[0] = zero, volts
+        filled[:] = [0, 1]
         card.task_start(task, Clock.HARDWARE_CLOCK_0, freq, n - 1)
         k = 1
-        while k < n and card.task_read_encoder(task, 1, counts) > 0:
-            q = zero + counts.astype(float) * (2 * np.pi / cpr)
-            e = plan.q[k] - q
-            if controller == "computed-torque":
-                qd_f += alpha * ((q - prev_q) / dt - qd_f)
-                d_f += alpha_d * ((e - prev_e) / dt - d_f)
-                M, bias = robot.reduced_terms(q, qd_f)
-                v = plan.qdd[k] + ct_kd * d_f + ct_kp * e + ct_ki * (integral + e * dt)
-                tau = (M + reflected * np.eye(2)) @ v + bias + fric[k]
-                u = tau / N
-                if not np.any(np.abs(u * ktt) > vmax):
-                    integral = integral + e * dt
-            else:
-                # The PID of eq 6.7 (control.PID's law, generated from derive/laws.py): the
-                # feed-forward inside the saturation test, conditional integration per joint.
-                u, integral, d_f = laws.pid_step(e, prev_e, integral, d_f, kp, ki_t, kd,
-                                                 0.0 if ff is None else ff[k], dt, alpha_d, limit)
-            volts[:] = np.clip(u * ktt, -vmax, vmax)
-            prev_e, prev_q = e, q
-            card.write_analog(channels, 2, volts)
-            if pen_lift is not None and plan.pen[k] != plan.pen[k - 1]:
-                pen_lift.write(card, bool(plan.pen[k]))
-            q_log[k] = q
-            v_log[k] = volts
-            k += 1
-            if progress is not None and k % 500 == 0:
-                progress(k, n)
-        got = k
+        loop = _ct_loop if controller == "computed-torque" else _pid_loop
+        state = None
+        while True:
+            state, k, done = loop(robot, card, task, channels, counts, volts, k, k0, q_r, qd_r, qdd_r, pen_r,
+                                  controller, kp, ki_t, kd, dt, alpha_d, limit, ktt, vmax, N, zero, cpr, pen_lift,
+                                  progress, n, qbuf, vbuf, filled, store, state, velocity_cutoff)
+            if done:
+                break
+            try:
+                k0, q_r, qd_r, qdd_r, pen_r = next(chunks)
+            except StopIteration:
+                break
     except HILError as exc:
         failure = f"the board reported HIL error {exc.error_code}: {exc.get_error_message()}"
     except FivebarError as exc:
@@ -194,6 +238,8 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     except KeyboardInterrupt:
         failure = f"interrupted at t = {k * dt:.3f} s"
     finally:
+        if filled[1]:
+            store.put(filled[0], qbuf[:filled[1]], vbuf[:filled[1]])
         if task is not None:
             card.task_stop(task)
             card.task_delete(task)
@@ -204,6 +250,134 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
             except HILError:
                 pass
         card.close()
-    if failure is not None:
-        got = max(k, 1)
-    return Trace(t=plan.t[:got].copy(), q=q_log[:got], volts=v_log[:got], controller=controller, failure=failure)
+    return store.trace(plan.t, controller, failure)
+
+
+def _flush(store, qbuf, vbuf, filled):
+    if filled[1]:
+        store.put(filled[0], qbuf[:filled[1]], vbuf[:filled[1]])
+    filled[1] = 0
+
+
+_pid_step = scalar_law(laws.pid_step)
+
+
+def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, qd_r, qdd_r, pen_r, controller, kp, ki, kd, dt,
+              alpha_d, limit, ktt, vmax, N, zero, cpr, pen_lift, progress, n, qbuf, vbuf, filled, store, state,
+              velocity_cutoff):
+    """Samples k .. of one chunk (set-points from sample k0) with the PID (+ feed-forward).
+
+    Returns (state, next k, done)."""
+    m = len(q_r)
+    if state is None:
+        state = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, int(pen_r[0])]    # e_prev, integral, d filtered (x2), pen
+    ep0, ep1, i0, i1, d0, d1, pen_prev = state
+    ff = _feedforward_motor(robot, q_r, qd_r, qdd_r) if controller == "pid+ff" else np.zeros((m, 2))
+    r0, r1 = q_r[:, 0].tolist(), q_r[:, 1].tolist()
+    f0, f1 = ff[:, 0].tolist(), ff[:, 1].tolist()
+    pens = pen_r.tolist() if pen_lift is not None else None
+    kp0, kp1 = float(kp[0]), float(kp[1])
+    ki0, ki1 = float(ki[0]), float(ki[1])
+    kd0, kd1 = float(kd[0]), float(kd[1])
+    z0, z1 = float(zero[0]), float(zero[1])
+    step = 2 * np.pi / cpr
+    read, write, pid = card.task_read_encoder, card.write_analog, _pid_step
+    if filled[1] == 0:
+        filled[0] = k
+    row = k - filled[0]
+    done = False
+    next_report = (k // 500 + 1) * 500 if k % 500 else k
+    try:
+        for j in range(k - k0, m):
+            if read(task, 1, counts) <= 0:
+                done = True
+                break
+            c0, c1 = counts.tolist()
+            q0, q1 = z0 + c0 * step, z1 + c1 * step
+            e0, e1 = r0[j] - q0, r1[j] - q1
+            # The PID of eq 6.7 (control.PID's law, generated from derive/laws.py): the
+            # feed-forward inside the saturation test, conditional integration per joint.
+            u0, i0, d0 = pid(e0, ep0, i0, d0, kp0, ki0, kd0, f0[j], dt, alpha_d, limit)
+            u1, i1, d1 = pid(e1, ep1, i1, d1, kp1, ki1, kd1, f1[j], dt, alpha_d, limit)
+            v0, v1 = u0 * ktt, u1 * ktt
+            v0 = vmax if v0 > vmax else -vmax if v0 < -vmax else v0      # the DAC's range
+            v1 = vmax if v1 > vmax else -vmax if v1 < -vmax else v1
+            volts[0], volts[1] = v0, v1
+            ep0, ep1 = e0, e1
+            write(channels, 2, volts)
+            if pens is not None and pens[j] != pen_prev:
+                pen_prev = pens[j]
+                pen_lift.write(card, bool(pen_prev))
+            qbuf[row, 0], qbuf[row, 1], vbuf[row, 0], vbuf[row, 1] = q0, q1, v0, v1
+            row += 1
+            k += 1
+            if row == len(qbuf):
+                filled[1] = row
+                _flush(store, qbuf, vbuf, filled)
+                filled[0], row = k, 0
+            if progress is not None and k == next_report:
+                progress(k, n)
+                next_report += 500
+        if k >= n:
+            done = True
+    finally:
+        filled[1] = row
+    return [ep0, ep1, i0, i1, d0, d1, pen_prev], k, done
+
+
+def _ct_loop(robot, card, task, channels, counts, volts, k, k0, q_r, qd_r, qdd_r, pen_r, controller, kp, ki, kd, dt,
+             alpha_d, limit, ktt, vmax, N, zero, cpr, pen_lift, progress, n, qbuf, vbuf, filled, store, state,
+             velocity_cutoff):
+    """Samples k .. of one chunk with computed torque (the model per sample, on the measured state)."""
+    P = robot.parameters
+    m = len(q_r)
+    if state is None:
+        state = {"integral": np.zeros(2), "prev_e": np.zeros(2), "prev_q": zero.copy(), "qd_f": np.zeros(2),
+                 "d_f": np.zeros(2), "pen": int(pen_r[0])}
+    s = state
+    fric = friction_compensation(P, qd_r)
+    reflected = P.gear_ratio**2 * P.rotor_inertia
+    # A joint-side PID in 1/s^2 (wn^2), 1/s (2 zeta wn), 1/s^3 through the inertia (wn T =
+    # 0.3 at 1 kHz; 400 rad/s still stable on the emulated rig).
+    wn = CT_NATURAL_FREQUENCY
+    ct_kp, ct_kd, ct_ki = wn**2, 2 * CT_DAMPING * wn, CT_INTEGRAL * wn**2
+    alpha = float(laws.filter_coefficient(P.velocity_cutoff if velocity_cutoff is None else velocity_cutoff, dt))
+    if filled[1] == 0:
+        filled[0] = k
+    row = k - filled[0]
+    done = False
+    try:
+        for j in range(k - k0, m):
+            if card.task_read_encoder(task, 1, counts) <= 0:
+                done = True
+                break
+            q = zero + counts.astype(float) * (2 * np.pi / cpr)
+            e = q_r[j] - q
+            s["qd_f"] = s["qd_f"] + alpha * ((q - s["prev_q"]) / dt - s["qd_f"])
+            s["d_f"] = s["d_f"] + alpha_d * ((e - s["prev_e"]) / dt - s["d_f"])
+            M, bias = robot.reduced_terms(q, s["qd_f"])
+            v = qdd_r[j] + ct_kd * s["d_f"] + ct_kp * e + ct_ki * (s["integral"] + e * dt)
+            tau = (M + reflected * np.eye(2)) @ v + bias + fric[j]
+            u = tau / N
+            if not np.any(np.abs(u * ktt) > vmax):
+                s["integral"] = s["integral"] + e * dt
+            volts[:] = np.clip(u * ktt, -vmax, vmax)
+            s["prev_e"], s["prev_q"] = e, q
+            card.write_analog(channels, 2, volts)
+            if pen_lift is not None and int(pen_r[j]) != s["pen"]:
+                s["pen"] = int(pen_r[j])
+                pen_lift.write(card, bool(s["pen"]))
+            qbuf[row], vbuf[row] = q, volts
+            row += 1
+            k += 1
+            if row == len(qbuf):
+                filled[1] = row
+                _flush(store, qbuf, vbuf, filled)
+                filled[0], row = k, 0
+            if progress is not None and k % 500 == 0:
+                progress(k, n)
+        if k >= n:
+            done = True
+    finally:
+        filled[1] = row
+    return s, k, done
