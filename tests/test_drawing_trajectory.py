@@ -122,3 +122,32 @@ def test_a_plan_too_long_for_memory_is_refused_at_once():
     with pytest.raises(DrawingError, match="too long to plan.*GB"):
         make_plan(Robot.default(), [zigzag])
     assert _time.perf_counter() - t0 < 30
+
+
+def test_a_streamed_plan_is_the_plan_chunk_by_chunk():
+    # The streamed plan holds the time law, not the samples: computed in chunks (with their
+    # halo of overlap), its set-points are the whole plan's bit for bit, and the drive
+    # check over the chunks finds the same worst volts and rms torque; streamed through
+    # the board it draws the same trace.
+    from fivebar.runtime import quarc
+    from fivebar.runtime.drawing.client import stream
+    from fivebar.runtime.drawing.trajectory import StreamedPlan
+    robot = Robot.default()
+    rng = np.random.default_rng(1)
+    strokes = [np.array([0.05, 0.11]) + np.cumsum(rng.normal(0, 0.002, (int(rng.integers(2, 30)), 2)), 0)
+               for _ in range(6)]
+    full = plan(robot, strokes, pen_delay=0.05)
+    sp = plan(robot, strokes, pen_delay=0.05, streamed=True, chunk=1000)
+    assert isinstance(sp, StreamedPlan) and len(sp) == len(full) and sp.duration == pytest.approx(full.duration)
+    parts = list(sp.samples(777))
+    assert [p[0] for p in parts] == list(range(0, len(full), 777))
+    for i, ref in enumerate((full.xy, full.pen, full.stroke, full.q, full.qd, full.qdd), start=1):
+        np.testing.assert_array_equal(np.concatenate([p[i] for p in parts]), ref)
+    assert sp.max_feedforward_volts == np.abs(full.volts_ff).max()
+    np.testing.assert_allclose(sp.rms_motor_torque, full.rms_motor_torque, rtol=1e-12)
+    quarc.configure(robot=robot, timing="lockstep")
+    a = stream(robot, full)
+    quarc.configure(robot=robot, timing="lockstep")
+    b = stream(robot, sp, chunk=500)
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.volts, b.volts)

@@ -120,10 +120,10 @@ class _TraceStore:
             self.fh.write(rec.tobytes())
         self.got = k0 + m
 
-    def trace(self, plan_t, controller, failure):
+    def trace(self, controller, failure):
         got = self.got
         if self.path is None:
-            return Trace(t=plan_t[:got].copy(), q=self.q[:got], volts=self.v[:got], controller=controller,
+            return Trace(t=self.dt * np.arange(got), q=self.q[:got], volts=self.v[:got], controller=controller,
                          failure=failure)
         self.fh.close()
         rec = np.memmap(self.path, dtype=np.float64, mode="r", shape=(got, 5)) if got else np.zeros((0, 5))
@@ -181,14 +181,19 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     if ki is not None:
         ki_t = np.full(2, float(ki))
     ktt, vmax, N = P.torque_to_voltage, P.dac_range, P.gear_ratio
-    n = len(plan.t)
+    n = len(plan)
     dt = plan.dt
     freq = 1.0 / dt
     cpr = P.counts_per_rev
-    zero = np.asarray(plan.q[0], float)
+    zero = np.asarray(plan.q_start, float)
     alpha_d = float(laws.filter_coefficient(P.derivative_cutoff, dt))
     limit = vmax / ktt
 
+    # The first chunk's set-points before the card opens: until its task starts the
+    # emulated board runs on the wall clock.
+    chunks = setpoint_chunks(plan, int(chunk))
+    k0, q_r, qd_r, qdd_r, pen_r = next(chunks)
+    aux = _per_chunk(robot, controller, q_r, qd_r, qdd_r)
     card = HIL("q4", card_id)
     channels = np.array([0, 1], dtype=np.uint32)
     counts = np.zeros(2, dtype=np.int32)
@@ -203,16 +208,13 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
     try:
         card.write_analog(channels, 2, volts)
         card.set_encoder_counts(channels, 2, np.zeros(2, dtype=np.int32))
-        chunks = setpoint_chunks(plan, int(chunk))
-        k0, q_r, qd_r, qdd_r, pen_r = next(chunks)
         if pen_lift is not None:
             pen_lift.setup(card, getattr(hil_module, "amplifier_enable_channel", None))
             pen_lift.write(card, bool(pen_r[0]))
         task = card.task_create_encoder_reader(max(1, int(freq / 10)), channels, 2)
-        ff = _feedforward_motor(robot, q_r, qd_r, qdd_r) if controller == "pid+ff" else None
         # Sample k measures the pose at t_k and sets the volts held over [t_k, t_k+1].
-        if ff is not None:
-            volts[:] = np.clip(ff[0] * ktt, -vmax, vmax)
+        if controller == "pid+ff":
+            volts[:] = np.clip(aux[0] * ktt, -vmax, vmax)
         card.write_analog(channels, 2, volts)
         qbuf[0], vbuf[0] = zero, volts
         filled[:] = [0, 1]
@@ -221,7 +223,7 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
         loop = _ct_loop if controller == "computed-torque" else _pid_loop
         state = None
         while True:
-            state, k, done = loop(robot, card, task, channels, counts, volts, k, k0, q_r, qd_r, qdd_r, pen_r,
+            state, k, done = loop(robot, card, task, channels, counts, volts, k, k0, q_r, aux, qdd_r, pen_r,
                                   controller, kp, ki_t, kd, dt, alpha_d, limit, ktt, vmax, N, zero, cpr, pen_lift,
                                   progress, n, qbuf, vbuf, filled, store, state, velocity_cutoff)
             if done:
@@ -230,6 +232,7 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
                 k0, q_r, qd_r, qdd_r, pen_r = next(chunks)
             except StopIteration:
                 break
+            aux = _per_chunk(robot, controller, q_r, qd_r, qdd_r)
     except HILError as exc:
         failure = f"the board reported HIL error {exc.error_code}: {exc.get_error_message()}"
     except FivebarError as exc:
@@ -250,7 +253,17 @@ def stream(robot, plan, controller: str = "pid+ff", gains=None, ki=None, hil_mod
             except HILError:
                 pass
         card.close()
-    return store.trace(plan.t, controller, failure)
+    return store.trace(controller, failure)
+
+
+def _per_chunk(robot, controller, q_r, qd_r, qdd_r):
+    """What a chunk's loop needs besides q_r, computed in batch: the motor feed-forward (m, 2)
+    N m ("pid+ff"), nothing ("pid"), the joint friction feed-forward (m, 2) ("computed-torque")."""
+    if controller == "pid+ff":
+        return _feedforward_motor(robot, q_r, qd_r, qdd_r)
+    if controller == "computed-torque":
+        return friction_compensation(robot.parameters, qd_r)
+    return None
 
 
 def _flush(store, qbuf, vbuf, filled):
@@ -262,17 +275,19 @@ def _flush(store, qbuf, vbuf, filled):
 _pid_step = scalar_law(laws.pid_step)
 
 
-def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, qd_r, qdd_r, pen_r, controller, kp, ki, kd, dt,
+def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, ff, qdd_r, pen_r, controller, kp, ki, kd, dt,
               alpha_d, limit, ktt, vmax, N, zero, cpr, pen_lift, progress, n, qbuf, vbuf, filled, store, state,
               velocity_cutoff):
-    """Samples k .. of one chunk (set-points from sample k0) with the PID (+ feed-forward).
+    """Samples k .. of one chunk (set-points from sample k0) with the PID (+ feed-forward
+    ``ff`` (m, 2) motor N m of the chunk, computed in batch).
 
     Returns (state, next k, done)."""
     m = len(q_r)
     if state is None:
         state = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, int(pen_r[0])]    # e_prev, integral, d filtered (x2), pen
     ep0, ep1, i0, i1, d0, d1, pen_prev = state
-    ff = _feedforward_motor(robot, q_r, qd_r, qdd_r) if controller == "pid+ff" else np.zeros((m, 2))
+    if ff is None:
+        ff = np.zeros((m, 2))
     r0, r1 = q_r[:, 0].tolist(), q_r[:, 1].tolist()
     f0, f1 = ff[:, 0].tolist(), ff[:, 1].tolist()
     pens = pen_r.tolist() if pen_lift is not None else None
@@ -325,7 +340,7 @@ def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, qd_r, qdd_
     return [ep0, ep1, i0, i1, d0, d1, pen_prev], k, done
 
 
-def _ct_loop(robot, card, task, channels, counts, volts, k, k0, q_r, qd_r, qdd_r, pen_r, controller, kp, ki, kd, dt,
+def _ct_loop(robot, card, task, channels, counts, volts, k, k0, q_r, fric, qdd_r, pen_r, controller, kp, ki, kd, dt,
              alpha_d, limit, ktt, vmax, N, zero, cpr, pen_lift, progress, n, qbuf, vbuf, filled, store, state,
              velocity_cutoff):
     """Samples k .. of one chunk with computed torque (the model per sample, on the measured state)."""
@@ -335,7 +350,6 @@ def _ct_loop(robot, card, task, channels, counts, volts, k, k0, q_r, qd_r, qdd_r
         state = {"integral": np.zeros(2), "prev_e": np.zeros(2), "prev_q": zero.copy(), "qd_f": np.zeros(2),
                  "d_f": np.zeros(2), "pen": int(pen_r[0])}
     s = state
-    fric = friction_compensation(P, qd_r)
     reflected = P.gear_ratio**2 * P.rotor_inertia
     # A joint-side PID in 1/s^2 (wn^2), 1/s (2 zeta wn), 1/s^3 through the inertia (wn T =
     # 0.3 at 1 kHz; 400 rad/s still stable on the emulated rig).

@@ -31,7 +31,7 @@ from .defaults import DEFAULT_ACCEL, DEFAULT_SPEED
 from .dxf import DrawingError
 from .fit import DEFAULT_CONDITIONING, conditioning
 
-__all__ = ["Limits", "Plan", "tool_path", "time_parametrise", "joint_setpoints", "drive_torque", "drive_check",
+__all__ = ["Limits", "Plan", "StreamedPlan", "tool_path", "time_parametrise", "joint_setpoints", "drive_torque", "drive_check",
            "plan"]
 
 
@@ -93,6 +93,14 @@ class Plan:
     @property
     def dt(self) -> float:
         return float(self.t[1] - self.t[0]) if len(self.t) > 1 else 0.0
+
+    def __len__(self):
+        return len(self.t)
+
+    @property
+    def q_start(self):
+        """(2,) rad, the first set-point (where the encoders are zeroed)."""
+        return self.q[0]
 
     @property
     def duration(self) -> float:
@@ -194,30 +202,96 @@ def _segment_times(L, v0, v1, vmax, a):
     return ta, tc, td, vp
 
 
-def _sample_move(pts, speed, accel, delta, dt, t0):
-    """Samples of one move at times t0 + k dt (k >= 1 until its end): (times, xy)."""
+def _move_profile(pts, speed, accel, delta, dt):
+    """The time law of one move (a polyline at rest at both ends): per segment the
+    trapezoid (t_acc, t_cruise, t_dec, v_peak), the vertex speeds, and ``n`` whole samples."""
     L, vlim = _vertex_speed_limits(pts, speed, accel, delta)
     v = _profile(L, vlim, speed, accel)
     ta, tc, td, vp = _segment_times(L, v[:-1], v[1:], speed, accel)
     T = ta + tc + td
     ends = np.cumsum(T)
     total = float(ends[-1])
-    starts = ends - T
     # Whole samples: the last one (at or just after the move's end) is the end point, at rest.
     n = max(1, int(np.ceil(total / dt - 1e-9)))
-    times = t0 + dt * np.arange(1, n + 1)
-    tl = np.minimum(times - t0, total)
-    k = np.minimum(np.searchsorted(ends, tl, side="left"), len(L) - 1)
-    tau = np.clip(tl - starts[k], 0, T[k])
-    v0, a = v[:-1][k], accel
+    return {"pts": pts, "L": L, "v0": v[:-1], "ta": ta, "tc": tc, "vp": vp, "T": T, "ends": ends,
+            "starts": ends - T, "total": total, "accel": accel, "n": n, "dt": dt}
+
+
+def _sample_profile(prof, tl):
+    """Tool points (m, 2) of a move at times ``tl`` (m,) s from its start (clipped to its end)."""
+    ta, tc, vp, T, L, pts, a = prof["ta"], prof["tc"], prof["vp"], prof["T"], prof["L"], prof["pts"], prof["accel"]
+    tl = np.minimum(tl, prof["total"])
+    k = np.minimum(np.searchsorted(prof["ends"], tl, side="left"), len(L) - 1)
+    tau = np.clip(tl - prof["starts"][k], 0, T[k])
+    v0 = prof["v0"][k]
     s = np.where(tau <= ta[k], v0 * tau + 0.5 * a * tau**2, 0.0)
     s_acc = v0 * ta[k] + 0.5 * a * ta[k] ** 2
     s = np.where((tau > ta[k]) & (tau <= ta[k] + tc[k]), s_acc + vp[k] * (tau - ta[k]), s)
     t3 = tau - ta[k] - tc[k]
     s = np.where(tau > ta[k] + tc[k], s_acc + vp[k] * tc[k] + vp[k] * t3 - 0.5 * a * t3**2, s)
     s = np.clip(s, 0, L[k])
-    xy = pts[k] + (pts[k + 1] - pts[k]) * (s / L[k])[:, None]
-    return times, xy, t0 + n * dt
+    return pts[k] + (pts[k + 1] - pts[k]) * (s / L[k])[:, None]
+
+
+def _schedule(moves, limits: Limits, dt: float, settle: float = 0.1, pen_delay: float = 0.0):
+    """The drawing as consecutive pieces of whole samples, after the first one (t = 0, the
+    start point): ``(kind, n, pen, stroke, what)`` with kind "move" (what: its time law) or
+    "hold" (what: the point held). Memory: the drawing's vertices, not its samples."""
+    first = (np.asarray(moves[0][0][0], float), int(moves[0][1]), int(moves[0][2]))
+    pieces = []
+    n_delay = int(round(pen_delay / dt)) if pen_delay > 0 else 0
+    pen_now = moves[0][1]
+    for pts, pen, idx in moves:
+        keep = np.ones(len(pts), bool)
+        keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > 1e-12
+        pts = pts[keep]
+        if len(pts) < 2:
+            continue
+        if n_delay and pen != pen_now:
+            pieces.append(("hold", n_delay, int(pen), int(idx), pts[0]))
+        pen_now = pen
+        prof = _move_profile(pts, limits.speed, limits.accel, limits.junction_deviation, dt)
+        pieces.append(("move", prof["n"], int(pen), int(idx), prof))
+    last = pieces[-1][4]["pts"][-1] if pieces and pieces[-1][0] == "move" else \
+        (pieces[-1][4] if pieces else first[0])
+    n_settle = int(round(settle / dt))
+    if n_settle:
+        pieces.append(("hold", n_settle, 0, -1, np.asarray(last, float)))
+    return first, pieces
+
+
+def _materialise(first, pieces, k0, k1):
+    """Samples k0 <= k < k1 of a schedule: (xy (m, 2), pen (m,), stroke (m,))."""
+    xy, pen, stroke = [], [], []
+    if k0 == 0 and k1 > 0:
+        xy.append(first[0][None, :])
+        pen.append([first[1]])
+        stroke.append([first[2]])
+    at = 1                                   # global index of the piece's first sample
+    for kind, n, p, idx, what in pieces:
+        a, b = max(k0, at), min(k1, at + n)
+        if a < b:
+            if kind == "move":
+                xy.append(_sample_profile(what, _local_times(what, a - at + 1, b - at + 1)))
+            else:
+                xy.append(np.repeat(np.asarray(what, float)[None, :], b - a, 0))
+            pen.append(np.full(b - a, p))
+            stroke.append(np.full(b - a, idx))
+        at += n
+        if at >= k1:
+            break
+    if not xy:
+        return np.zeros((0, 2)), np.zeros(0, int), np.zeros(0, int)
+    return np.concatenate(xy), np.concatenate(pen).astype(int), np.concatenate(stroke).astype(int)
+
+
+def _local_times(prof, i0, i1):
+    """Times (s from the move's start) of its local samples i0 <= i < i1 (sample i at i dt)."""
+    return prof["dt"] * np.arange(i0, i1)
+
+
+def _samples(pieces) -> int:
+    return 1 + sum(n for _, n, _, _, _ in pieces)
 
 
 def time_parametrise(moves, limits: Limits, dt: float, settle: float = 0.1, pen_delay: float = 0.0):
@@ -229,45 +303,10 @@ def time_parametrise(moves, limits: Limits, dt: float, settle: float = 0.1, pen_
     change of the pen, the samples already marked with the new pen state (the pen moves
     while the tool waits).
     """
-    t_list, xy_list, pen_list, st_list = [np.zeros(1)], [moves[0][0][:1]], [np.array([moves[0][1]])], \
-        [np.array([moves[0][2]])]
-    t_end = 0.0
-    n_delay = int(round(pen_delay / dt)) if pen_delay > 0 else 0
-    pen_now = moves[0][1]
-    for pts, pen, idx in moves:
-        keep = np.ones(len(pts), bool)
-        keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > 1e-12
-        pts = pts[keep]
-        if len(pts) < 2:
-            continue
-        if n_delay and pen != pen_now:
-            t_list.append(t_end + dt * np.arange(1, n_delay + 1))
-            xy_list.append(np.repeat(pts[:1], n_delay, 0))
-            pen_list.append(np.full(n_delay, pen))
-            st_list.append(np.full(n_delay, idx))
-            t_end += n_delay * dt
-        pen_now = pen
-        # Continue on the sample grid: the move starts when the last one ended.
-        times, xy, t_end_new = _sample_move(pts, limits.speed, limits.accel, limits.junction_deviation, dt, t_end)
-        t_end = t_end_new
-        t_list.append(times)
-        xy_list.append(xy)
-        pen_list.append(np.full(len(times), pen))
-        st_list.append(np.full(len(times), idx))
-    t = np.concatenate(t_list)
-    # Every move spans whole samples, so the samples lie on the grid k dt.
-    n = len(t)
-    grid = dt * np.arange(n)
-    xy = np.concatenate(xy_list)
-    pen = np.concatenate(pen_list)
-    stroke = np.concatenate(st_list)
-    n_settle = int(round(settle / dt))
-    if n_settle:
-        grid = dt * np.arange(n + n_settle)
-        xy = np.concatenate([xy, np.repeat(xy[-1:], n_settle, 0)])
-        pen = np.concatenate([pen, np.zeros(n_settle, int)])
-        stroke = np.concatenate([stroke, np.full(n_settle, -1)])
-    return grid, xy, pen.astype(int), stroke.astype(int)
+    first, pieces = _schedule(moves, limits, dt, settle, pen_delay)
+    n = _samples(pieces)
+    xy, pen, stroke = _materialise(first, pieces, 0, n)
+    return dt * np.arange(n), xy, pen, stroke
 
 
 def _smooth(x, n):
@@ -344,8 +383,102 @@ def _check_size(moves, limits, dt):
                            f"{MAX_PLAN_BYTES / 1e9:.0f} GB); draw it in parts (--crop, --layers) or faster (--speed)")
 
 
+#: Samples of overlap around a chunk of set-points: the rates and accelerations (central
+#: differences, smoothed over 5 samples, twice) of a chunk's samples are those of the whole plan.
+HALO = 8
+#: Samples per chunk of a streamed plan.
+PLAN_CHUNK = 4096
+
+
+def _setpoint_chunks(robot, first, pieces, dt, start_q, size=None, smooth=5):
+    """Joint set-points of a schedule, chunk by chunk: (k0, xy, pen, stroke, q, qd, qdd, qt).
+
+    Each chunk is computed over a window HALO samples wider on both sides (IK in batch,
+    unwrapped, continued on the branch of the previous chunk's last sample) and trimmed;
+    ``size`` None: one chunk of all samples (the whole plan at once)."""
+    n = _samples(pieces)
+    size = n if size is None else max(1, int(size))
+    q_last = None
+    for k0 in range(0, n, size):
+        k1 = min(n, k0 + size)
+        w0, w1 = (0, n) if size >= n else (max(0, k0 - HALO), min(n, k1 + HALO))
+        xy, pen, stroke = _materialise(first, pieces, w0, w1)
+        q, qd, qdd, qt = joint_setpoints(robot, xy, dt, start_q if k0 == 0 else None, smooth)
+        if k0 > 0:
+            q += 2 * np.pi * np.round((q_last - q[k0 - 1 - w0]) / (2 * np.pi))
+        a, b = k0 - w0, k1 - w0
+        q_last = q[b - 1].copy()
+        yield k0, xy[a:b], pen[a:b], stroke[a:b], q[a:b], qd[a:b], qdd[a:b], qt[a:b]
+
+
+class _DriveCheck:
+    """The drive check accumulated over chunks: the largest feed-forward volts (and where),
+    the rms motor torque and the rms Coulomb share (see :func:`plan`)."""
+
+    def __init__(self, robot, headroom, min_conditioning):
+        self.robot, self.headroom, self.min_conditioning = robot, headroom, min_conditioning
+        self.worst, self.where, self.count = -1.0, (0, 0), 0
+        self.sq, self.sq_fric = np.zeros(2), np.zeros(2)
+
+    def add(self, k0, xy, q, qd, qdd, qt):
+        P = self.robot.parameters
+        cond = conditioning(qt)
+        if np.any(cond < 0.5 * self.min_conditioning):
+            i = int(np.argmin(cond))
+            raise DrawingError(f"the tool path passes near a singularity at {xy[i] * 1e3} mm (conditioning "
+                               f"{cond[i]:.3f}; travel from the start pose?)")
+        tau = drive_torque(self.robot, q, qd, qdd)
+        ok, volts, (i, j), vlim = drive_check(self.robot, tau, self.headroom)
+        self.limit = vlim
+        if abs(volts[i, j]) > self.worst:
+            self.worst, self.where, self.worst_volts = abs(volts[i, j]), (k0 + i, j), float(volts[i, j])
+        self.sq += np.sum((tau / P.gear_ratio) ** 2, axis=0)
+        # Slowing down shrinks the inertial share, never the friction's.
+        self.sq_fric += np.sum((np.asarray(P.coulomb) * np.tanh(qd / 1e-2) / P.gear_ratio) ** 2, axis=0)
+        self.count += len(q)
+        return tau, volts
+
+    @property
+    def rms(self):
+        return np.sqrt(self.sq / max(self.count, 1))
+
+    @property
+    def rms_fric(self):
+        return np.sqrt(self.sq_fric / max(self.count, 1))
+
+
+class StreamedPlan:
+    """A plan whose samples are computed chunk by chunk when used (:func:`plan` with
+    ``streamed=True``): it holds the drawing's time law (its vertices), not its samples, so
+    the memory of a long drawing does not grow with its robot time. ``chunks(size)`` yields
+    (k0, q, qd, qdd, pen) for the client; ``samples(size)`` the tool targets and strokes too.
+    The set-points equal :func:`plan`'s (tests/test_drawing_trajectory.py)."""
+
+    def __init__(self, robot, first, pieces, dt, start_q, limits, slowdown, notes, rms_motor_torque, max_volts):
+        self.robot, self._first, self._pieces, self.dt, self.start_q = robot, first, pieces, dt, start_q
+        self.limits, self.slowdown, self.notes = limits, slowdown, notes
+        self.rms_motor_torque, self.max_feedforward_volts = rms_motor_torque, max_volts
+        self.n = _samples(pieces)
+        self.q_start = next(self.samples(1))[4][0]
+
+    def __len__(self):
+        return self.n
+
+    @property
+    def duration(self) -> float:
+        return (self.n - 1) * self.dt
+
+    def samples(self, size=PLAN_CHUNK):
+        """(k0, xy, pen, stroke, q, qd, qdd, qt) chunk by chunk."""
+        return _setpoint_chunks(self.robot, self._first, self._pieces, self.dt, self.start_q, size)
+
+    def chunks(self, size=PLAN_CHUNK):
+        for k0, _, pen, _, q, qd, qdd, _ in self.samples(size):
+            yield k0, q, qd, qdd, pen
+
+
 def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, min_conditioning=DEFAULT_CONDITIONING,
-         settle: float = 0.1, pen_delay: float = 0.0) -> Plan:
+         settle: float = 0.1, pen_delay: float = 0.0, streamed: bool = False, chunk: int = PLAN_CHUNK):
     """Time-parametrise, turn into joint set-points and check against the drive.
 
     ``start_q``: start pose (rad), default the description's calibration pose (where the
@@ -354,6 +487,9 @@ def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, 
     refused with a DrawingError saying which joint needs what when it fails even at
     ``limits.min_speed``, or at once when friction alone is over the motors' rating.
     ``pen_delay``: s held at every pen change (a pen lift, see :mod:`.pen`).
+    ``streamed``: return a :class:`StreamedPlan` (set-points computed ``chunk`` samples at
+    a time, for the check and again when streamed; memory bounded) instead of a
+    :class:`Plan` holding every sample.
     """
     P = robot.parameters
     limits = limits or Limits()
@@ -362,7 +498,8 @@ def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, 
     start_xy = robot.tool_position(start_q)
     approach = approach_path(robot, start_q, np.asarray(strokes_m[0])[0], min_conditioning)
     moves = tool_path(strokes_m, start_xy, approach)
-    _check_size(moves, limits, dt)
+    if not streamed:
+        _check_size(moves, limits, dt)
     notes = []
     coulomb_motor = np.asarray(P.coulomb) / P.gear_ratio
     if np.any(coulomb_motor > P.motor_nominal_torque):
@@ -373,21 +510,20 @@ def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, 
     asked = limits
     while True:
         lim = replace(asked, speed=asked.speed * k, accel=asked.accel * k * k)
-        t, xy, pen, stroke = time_parametrise(moves, lim, dt, settle, pen_delay)
-        q, qd, qdd, qt = joint_setpoints(robot, xy, dt, start_q)
-        cond = conditioning(qt)
-        if np.any(cond < 0.5 * min_conditioning):
-            i = int(np.argmin(cond))
-            raise DrawingError(f"the tool path passes near a singularity at {xy[i] * 1e3} mm (conditioning "
-                               f"{cond[i]:.3f}; travel from the start pose?)")
-        tau = drive_torque(robot, q, qd, qdd)
-        ok, volts, (i, j), vlim = drive_check(robot, tau, lim.headroom)
-        rms = np.sqrt(np.mean((tau / P.gear_ratio) ** 2, axis=0))
+        first, pieces = _schedule(moves, lim, dt, settle, pen_delay)
+        check = _DriveCheck(robot, lim.headroom, min_conditioning)
+        kept = []
+        for k0, xy, pen, stroke, q, qd, qdd, qt in _setpoint_chunks(robot, first, pieces, dt, start_q,
+                                                                    chunk if streamed else None):
+            tau, volts = check.add(k0, xy, q, qd, qdd, qt)
+            if not streamed:
+                kept = [xy, pen, stroke, q, qd, qdd, tau, volts]
+        rms, rms_fric = check.rms, check.rms_fric
         hot = rms > P.motor_nominal_torque
+        ok = check.worst <= check.limit
+        (i, j), vlim = check.where, check.limit
         # Slowing down shrinks the inertial share, never the friction's: refuse at once when
         # friction alone (at this path's joint motion) is over the continuous rating.
-        tau_fric = np.asarray(P.coulomb) * np.tanh(qd / 1e-2) / P.gear_ratio
-        rms_fric = np.sqrt(np.mean(tau_fric**2, axis=0))
         if np.any(rms_fric > P.motor_nominal_torque):
             j = int(np.argmax(rms_fric / P.motor_nominal_torque))
             raise DrawingError(f"the drive cannot draw this at any speed: Coulomb friction alone needs "
@@ -397,7 +533,7 @@ def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, 
             break
         if not ok:
             joint = ("psi11", "psi21")[j]
-            reason = (f"joint {joint} needs {abs(volts[i, j]):.2f} V at t = {t[i]:.2f} s (feedforward limit "
+            reason = (f"joint {joint} needs {check.worst:.2f} V at t = {i * dt:.2f} s (feedforward limit "
                       f"{vlim:.2f} V = {lim.headroom:g} x {P.dac_range:g} V) at {lim.speed * 1e3:.1f} mm/s")
         else:
             j = int(np.argmax(rms / P.motor_nominal_torque))
@@ -410,5 +546,8 @@ def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, 
                                f"{coulomb_motor.round(4).tolist()} N m of motor torque")
         notes.append(f"slowed down: {reason}")
         k *= 0.8
-    return Plan(t=t, xy=xy, pen=pen, stroke=stroke, q=q, qd=qd, qdd=qdd, tau_ff=tau, volts_ff=volts, limits=lim,
-                slowdown=k, notes=notes, rms_motor_torque=rms)
+    if streamed:
+        return StreamedPlan(robot, first, pieces, dt, start_q, lim, k, notes, rms, check.worst)
+    xy, pen, stroke, q, qd, qdd, tau, volts = kept
+    return Plan(t=dt * np.arange(len(xy)), xy=xy, pen=pen, stroke=stroke, q=q, qd=qd, qdd=qdd, tau_ff=tau,
+                volts_ff=volts, limits=lim, slowdown=k, notes=notes, rms_motor_torque=rms)
