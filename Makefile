@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 INSTALL_MINUTES := 1-3
 
-.PHONY: perf-record perf-doc check-perf-doc identification-record bench-viewer help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc singularity-doc check-singularity-doc test wheel-check bench bench-check docs check-docs first-run demo clean
+.PHONY: perf-record perf-doc check-perf-doc identification-record bench-viewer drawing-real drawing-real-preview help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc singularity-doc check-singularity-doc test wheel-check bench bench-check docs check-docs first-run demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig and a drawing (writes $(OUT))"
@@ -28,6 +28,8 @@ help:
 	@echo "make bench-check      the benchmarks, failing when a target is missed"
 	@echo "make perf-record      issue 21's figures (single call, threads, cold start) into bench/perf.json and README"
 	@echo "make bench-viewer     the viewer's frame times in headless Chromium into bench/viewer.json"
+	@echo "make drawing-real     draw the committed real DXF files (examples/drawings/real) on the emulated rig into bench/drawing_real.json (~10 min)"
+	@echo "make drawing-real-preview  the same, planned only (--controller none), into bench/drawing_real_preview.json (~2 min)"
 	@echo "make perf-doc         re-render README's performance table from bench/perf.json"
 	@echo "make check-perf-doc   fail when README's performance table differs from bench/perf.json"
 	@echo "make clean            remove .venv and out/"
@@ -90,6 +92,14 @@ test: $(STAMP)
 
 wheel-check: $(STAMP)
 	PYTHON=$(abspath $(VPY)) .ci/wheel-check
+
+# Issue 23: fivebar draw on the DXF files made by CAD programs, committed gzipped with their
+# sources and licence in examples/drawings/real (bench/drawing_real.py).
+drawing-real: $(STAMP)
+	$(VPY) bench/drawing_real.py --out bench/drawing_real.json
+
+drawing-real-preview: $(STAMP)
+	$(VPY) bench/drawing_real.py --controller none --out bench/drawing_real_preview.json
 
 bench: $(STAMP)
 	@mkdir -p out/bench

@@ -43,46 +43,70 @@ def silkscreen_lines(n_lines=SHEET_LINES, seed=1):
 
 
 LONG_ROBOT_S = 180.0
+SHORT_ROBOT_S = 30.0
 TARGET_LONG_SPEEDUP = 10.0
 
 
-def bench_long_stream() -> dict:
-    """Stream ~3 minutes of robot time (a 16 mm circle drawn over and over, in one plan)
-    through the emulated board in lockstep with the default controller: the speed-up over
-    real time and the memory the run holds (the plan's and the trace's arrays, per sample;
-    the process's peak resident size after the run)."""
-    import resource
+def _circle_strokes(robot_s):
+    """One stroke: a 16 mm circle drawn over and over for ~``robot_s`` s at the default speed."""
     import numpy as np
-
-    from fivebar.runtime import Robot, quarc
-    from fivebar.runtime.drawing.client import stream
-    from fivebar.runtime.drawing.trajectory import Limits, plan
-
-    robot = Robot.default()
-    lim = Limits()
+    from fivebar.runtime.drawing.trajectory import Limits
     th = np.linspace(0, 2 * np.pi, 181)
     circle = np.array([0.050, 0.112]) + 0.008 * np.stack([np.cos(th), np.sin(th)], -1)
-    turns = int(np.ceil(LONG_ROBOT_S * lim.speed / (2 * np.pi * 0.008)))
-    strokes = [np.concatenate([circle] + [circle[1:]] * (turns - 1))]
-    p = plan(robot, strokes, lim)
-    quarc.configure(robot=robot)
+    turns = int(np.ceil(robot_s * Limits().speed / (2 * np.pi * 0.008)))
+    return [np.concatenate([circle] + [circle[1:]] * (turns - 1))]
+
+
+def long_stream_child(robot_s: float) -> dict:
+    """In a fresh process: plan ~``robot_s`` s of robot time as a streamed plan, stream it
+    through the emulated board in lockstep (default controller) with the trace written to
+    a file; the wall time and the process's resident memory (peak, and before planning)."""
+    import resource
+    from fivebar.runtime import Robot, quarc
+    from fivebar.runtime.drawing.client import stream
+    from fivebar.runtime.drawing.trajectory import plan
+
+    def rss_now():
+        with open("/proc/self/statm") as fh:
+            return int(fh.read().split()[1]) * resource.getpagesize()
+
+    robot = Robot.default()
+    strokes = _circle_strokes(robot_s)
+    quarc.configure(robot=robot, timing="lockstep")
+    base = rss_now()
     t0 = time.perf_counter()
-    trace = stream(robot, p)
-    wall = time.perf_counter() - t0
-    held = sum(getattr(x, "nbytes", 0) for x in list(vars(p).values()) + list(vars(trace).values()))
-    peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    return {
-        "robot_time_s": float(p.duration),
-        "stream_wall_s": wall,
-        "speedup_over_real_time": float(p.duration) / wall,
-        "target_speedup": TARGET_LONG_SPEEDUP,
-        "meets_target": bool(float(p.duration) / wall >= TARGET_LONG_SPEEDUP),
-        "samples": int(len(trace.t)),
-        "plan_and_trace_MB": held / 1e6,
-        "plan_and_trace_bytes_per_sample": held / len(trace.t),
-        "process_peak_rss_MB": peak_rss / 1e6,
-        "failure": trace.failure,
-    }
+    p = plan(robot, strokes, streamed=True)
+    t1 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        trace = stream(robot, p, trace_file=Path(tmp) / "trace.bin")
+        wall = time.perf_counter() - t1
+        samples, failure = len(trace.t), trace.failure
+        del trace
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return {"robot_time_s": float(p.duration), "plan_wall_s": t1 - t0, "stream_wall_s": wall,
+            "speedup_over_real_time": float(p.duration) / wall, "samples": samples, "failure": failure,
+            "rss_before_plan_MB": base / 1e6, "peak_rss_MB": peak / 1e6, "peak_growth_MB": (peak - base) / 1e6}
+
+
+def bench_long_stream() -> dict:
+    """~3 minutes of robot time (a 16 mm circle drawn over and over) streamed through the
+    emulated board in lockstep with the default controller, 10x faster than real time the
+    target; memory bounded: the same run of ~30 s in another fresh process, the peak
+    resident memory of both (a plan held whole and its trace grew 160 B per sample)."""
+    import subprocess
+    runs = {}
+    for robot_s in (SHORT_ROBOT_S, LONG_ROBOT_S):
+        out = subprocess.run([sys.executable, __file__, "--long-stream-child", str(robot_s)], check=True,
+                             capture_output=True, text=True).stdout
+        runs[robot_s] = json.loads(out.strip().splitlines()[-1])
+    long, short = runs[LONG_ROBOT_S], runs[SHORT_ROBOT_S]
+    growth = long["peak_growth_MB"] - short["peak_growth_MB"]
+    return dict(long, target_speedup=TARGET_LONG_SPEEDUP,
+                meets_target=bool(long["speedup_over_real_time"] >= TARGET_LONG_SPEEDUP),
+                short_run=short,
+                peak_growth_3_min_minus_30_s_MB=growth,
+                bytes_per_extra_sample=growth * 1e6 / max(1, long["samples"] - short["samples"]),
+                memory_bounded=bool(growth < 0.25 * (long["samples"] - short["samples"]) * 160 / 1e6))
 
 
 def bench_ordering() -> dict:
@@ -157,6 +181,9 @@ def bench_drawing() -> dict:
 
 
 if __name__ == "__main__":
+    if sys.argv[1:2] == ["--long-stream-child"]:
+        print(json.dumps(long_stream_child(float(sys.argv[2]))))
+        sys.exit(0)
     result = bench_drawing()
     json.dump(result, sys.stdout, indent=1)
     print()

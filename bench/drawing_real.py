@@ -1,16 +1,22 @@
 """`fivebar draw` on DXF files made by CAD programs (examples/drawings/real/SOURCES.json).
 
-    python bench/drawing_real.py CLONES_DIR [--out bench/drawing_real.json] [--controller pid+ff|none]
+    make drawing-real           # = python bench/drawing_real.py  -> bench/drawing_real.json
+    python bench/drawing_real.py [--out FILE] [--controller pid+ff|none] [--only NAME ...]
+                                 [--clones CLONES_DIR]
 
-CLONES_DIR holds a git clone of each repository as OWNER+NAME (e.g. mozman+ezdxf); every
-file is read at the listed commit (``git show COMMIT:PATH``) into a temporary folder and
+The files are committed gzipped beside SOURCES.json (with their repository's licence);
+each is unpacked into a temporary folder, its sha256 checked against SOURCES.json, and
 drawn: read, order, fit, plan (and streamed through the emulated board unless
-``--controller none``). The record lists per file what was drawn, what was left out (and
-why), the fit, the planned duration, the tracking errors and the wall times.
+``--controller none``). ``--clones`` reads them instead from git clones, one per
+repository as OWNER+NAME (e.g. mozman+ezdxf), at the listed commit (``git show
+COMMIT:PATH``). The record lists per file what was drawn, what was left out (and why), the
+fit, the planned duration, the tracking errors and the wall times, and the machine's load.
 """
 from __future__ import annotations
 
 import argparse
+import gzip
+import hashlib
 import json
 import os
 import subprocess
@@ -23,10 +29,27 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run(clones, controller="pid+ff", only=None):
+REAL = ROOT / "examples" / "drawings" / "real"
+
+
+def _file_bytes(entry, repo, clones):
+    """The bytes of one listed file: from its committed .gz, or from a clone at the commit."""
+    if clones is None:
+        data = gzip.decompress((REAL / entry["file"]).read_bytes())
+    else:
+        git = Path(clones) / entry["repo"].replace("/", "+")
+        git = git / "repo" if (git / "repo").exists() else git
+        data = subprocess.run(["git", "-C", str(git), "show", f"{repo['commit']}:{entry['path']}"],
+                              capture_output=True, check=True).stdout
+    if "sha256" in entry and hashlib.sha256(data).hexdigest() != entry["sha256"]:
+        raise SystemExit(f"{entry['path']}: sha256 differs from SOURCES.json")
+    return data
+
+
+def run(clones=None, controller="pid+ff", only=None):
     from fivebar.runtime.drawing import draw
     from fivebar.runtime.drawing.dxf import DrawingError, DrawingWarning
-    sources = json.loads((ROOT / "examples/drawings/real/SOURCES.json").read_text())
+    sources = json.loads((REAL / "SOURCES.json").read_text())
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         for entry in sources["files"]:
@@ -34,10 +57,7 @@ def run(clones, controller="pid+ff", only=None):
             name = Path(entry["path"]).name
             if only and name not in only:
                 continue
-            git = Path(clones) / entry["repo"].replace("/", "+")
-            git = git / "repo" if (git / "repo").exists() else git
-            data = subprocess.run(["git", "-C", str(git), "show", f"{repo['commit']}:{entry['path']}"],
-                                  capture_output=True, check=True).stdout
+            data = _file_bytes(entry, repo, clones)
             path = Path(tmp) / name
             path.write_bytes(data)
             row = {"file": entry["path"], "repo": entry["repo"], "bytes": len(data)}
@@ -66,13 +86,23 @@ def run(clones, controller="pid+ff", only=None):
             print(json.dumps({k: row.get(k) for k in ("file", "ok", "strokes", "max_tracking_error_mm",
                                                            "rms_tracking_error_mm", "wall_s", "refused", "crashed")}), flush=True)
             results.append(row)
-    return {"controller": controller, "machine": {"cores": os.cpu_count(), "load_average_at_start": os.getloadavg()[0]},
-            "results": results}
+    traced = [r for r in results if r.get("ok") and r.get("max_tracking_error_mm") is not None]
+    summary = {"files": len(results), "drawn": sum(1 for r in results if r.get("ok")),
+               "refused": sum(1 for r in results if r.get("refused")),
+               "crashed": sum(1 for r in results if r.get("crashed"))}
+    if traced:
+        summary.update(worst_max_tracking_error_mm=max(r["max_tracking_error_mm"] for r in traced),
+                       worst_rms_tracking_error_mm=max(r["rms_tracking_error_mm"] for r in traced),
+                       all_within_1_mm_max_and_0_3_mm_rms=all(r["max_tracking_error_mm"] <= 1.0
+                                                              and r["rms_tracking_error_mm"] <= 0.3 for r in traced))
+    return {"controller": controller, "machine": {"cores": os.cpu_count(), "load_average_at_start": os.getloadavg()[0],
+                                                  "load_average_at_end": os.getloadavg()[0]},
+            "wall_s": round(sum(r["wall_s"] for r in results), 1), "summary": summary, "results": results}
 
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
-    ap.add_argument("clones")
+    ap.add_argument("--clones", help="read the files from git clones in this folder (OWNER+NAME each)")
     ap.add_argument("--out", default=str(ROOT / "bench" / "drawing_real.json"))
     ap.add_argument("--controller", default="pid+ff")
     ap.add_argument("--only", nargs="*")
