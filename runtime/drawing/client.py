@@ -11,8 +11,8 @@ Controllers (``controller=``), all per joint on the motor side (volts = K_tt u, 
 - ``"pid"``: Table 13's PID as the thesis ran it (Kp 1.7/2.3, Ki 0.1, Kd 0.1 N m per
   rad), on the set-point stream. The rig's joint friction (breakaway 1.3 / 2.2 N m) leaves
   it millimetres behind.
-- ``"pid+ff"`` (default): PID with the gains :data:`DEFAULT_GAINS` (Table 13's Kp doubled,
-  integral action Ki = 10, Kd halved: measured on the emulated rig, see docs/drawing.md)
+- ``"pid+ff"`` (default): PID with the gains :data:`DEFAULT_GAINS` (Table 13's Kp x 4,
+  integral action Ki = 10, Kd / 5: measured on the emulated rig, see docs/drawing.md)
   plus the model feedforward of the plan: u_ff = [(M + N^2 J_m) q_r'' + C q_r' + G +
   b q_r' + tau_c sign(q_r')] / N (the description's viscous and Coulomb friction).
 - ``"computed-torque"``: tau = (M(q) + N^2 J_m)(q_r'' + Kd e' + Kp e) + C(q, q') q' + G(q)
@@ -40,9 +40,12 @@ __all__ = ["CONTROLLERS", "Trace", "stream", "DEFAULT_GAINS", "friction_compensa
 CHUNK_SAMPLES = 4096
 
 #: (kp, ki, kd) per joint [11, 21], motor side per rad, of the default "pid+ff" controller.
-#: Table 13's Kp x 2, Ki 10 (Table 13: 0.1) against the joints' sticking, Kd / 2 (the
-#: encoder's 1.5 mrad steps differentiated at 1 kHz otherwise saturate the drive).
-DEFAULT_GAINS = ((3.4, 4.6), (10.0, 10.0), (0.05, 0.05))
+#: Table 13's Kp x 4, Ki 10 (Table 13: 0.1) against the joints' sticking, Kd / 5 (the
+#: encoder's 1.5 mrad steps differentiated at 1 kHz kick the drive by ~2.5 V per count at
+#: Kd 0.05). Measured on the emulated rig (docs/drawing.md, "Why these gains"): at Kp x 2 a
+#: joint whose set-point reverses slowly stuck, its integral wound up, and it lurched 5
+#: counts past (1.04 mm at a stroke's end); Kp x 4 holds it within 0.52 mm.
+DEFAULT_GAINS = ((6.8, 9.2), (10.0, 10.0), (0.02, 0.02))
 #: Computed torque: natural frequency (rad/s), damping ratio and integral gain (1/s) of the
 #: error dynamics e'' + 2 zeta wn e' + wn^2 (e + ki int e) = 0 (measured, docs/drawing.md).
 CT_NATURAL_FREQUENCY = 300.0
