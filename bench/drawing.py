@@ -1,12 +1,15 @@
 """Benchmark of `fivebar draw`: wall time of 20 s of robot time on the emulated rig.
 
 Targets: a drawing of 20 s of robot time takes <= 10 s of wall time (issue 9); a sheet of
-31,751 lines is ordered in <= 10 s (issue 23, ``ordering``); 3 minutes of robot time
-stream through the emulated board at least 10x faster than real time (issue 23,
-``long_stream``, with the memory the run holds). The lead
-registers :func:`bench_drawing` in bench/run.py (``BENCHMARKS``). Stand-alone:
+31,751 lines is ordered in <= 10 s, the same order on a second run (issue 23,
+``ordering``); 3 minutes of robot time stream through the emulated board at least 10x
+faster than real time in lockstep, and the memory of that run is bounded -- its peak
+resident memory within a quarter of what 160 B per extra sample over a 30 s run would add
+(issue 23, ``long_stream``). ``meets_target`` is all of them. Registered in bench/run.py
+(``drawing``):
 
-    python bench/drawing.py
+    python bench/run.py --only drawing --out bench/results.json      # ~1 min
+    python bench/drawing.py                                          # the same, to stdout
 """
 from __future__ import annotations
 
@@ -166,18 +169,22 @@ def bench_drawing() -> dict:
         t2 = time.perf_counter()
     robot_s = float(p.duration)
     wall_stream = t2 - t1
-    return {
+    out = {
         "robot_time_s": robot_s,
         "prepare_and_plan_wall_s": t1 - t0,
         "stream_wall_s": wall_stream,
         "wall_per_robot_s": wall_stream / robot_s,
         "wall_s_for_20_s_robot": (t2 - t0) * TARGET_ROBOT_S / robot_s,
         "target_wall_s_for_20_s_robot": TARGET_WALL_S,
-        "meets_target": bool((t2 - t0) * TARGET_ROBOT_S / robot_s <= TARGET_WALL_S),
+        "meets_target_20_s": bool((t2 - t0) * TARGET_ROBOT_S / robot_s <= TARGET_WALL_S),
         "samples": int(len(trace.t)),
-        "ordering": bench_ordering(),
-        "long_stream": bench_long_stream(),
     }
+    out["ordering"] = bench_ordering()
+    out["long_stream"] = bench_long_stream()
+    out["meets_target"] = bool(out["meets_target_20_s"] and out["ordering"]["meets_target"]
+                               and out["ordering"]["same_order_twice"] and out["long_stream"]["meets_target"]
+                               and out["long_stream"]["memory_bounded"])
+    return out
 
 
 if __name__ == "__main__":
