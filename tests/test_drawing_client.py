@@ -60,11 +60,13 @@ def test_board_failure_keeps_the_trace(setup):
 def test_progress_reported_while_streaming(setup):
     robot, strokes, p = setup
     quarc.configure(robot=robot)
-    calls = []
-    trace = stream(robot, p, progress=lambda k, n: calls.append((k, n)))
     n = len(p.t)
-    assert trace.failure is None and len(trace.t) == n
-    assert [k for k, _ in calls] == list(range(500, n + 1, 500)) and all(m == n for _, m in calls)
+    for chunk in (4096, 500, 333):       # chunks ending on a report, and not
+        calls = []
+        quarc.configure(robot=robot)
+        trace = stream(robot, p, progress=lambda k, n: calls.append((k, n)), chunk=chunk)
+        assert trace.failure is None and len(trace.t) == n
+        assert [k for k, _ in calls] == list(range(500, n + 1, 500)) and all(m == n for _, m in calls), chunk
 
 
 def test_the_scalar_pid_is_the_generated_law_bit_for_bit():

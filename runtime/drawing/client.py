@@ -304,7 +304,7 @@ def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, ff, qdd_r,
         filled[0] = k
     row = k - filled[0]
     done = False
-    next_report = (k // 500 + 1) * 500 if k % 500 else k
+    next_report = (k // 500 + 1) * 500     # k itself, a multiple of 500, was reported in the last chunk
     try:
         for j in range(k - k0, m):
             if read(task, 1, counts) <= 0:

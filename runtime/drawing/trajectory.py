@@ -365,8 +365,9 @@ def drive_check(robot, tau, headroom):
     return bool(a[k, j] <= limit), volts, (int(k), int(j)), limit
 
 
-#: Bytes a plan holds per sample (its arrays, the trace's and the client's logs: measured
-#: 160 by bench/drawing.py ``long_stream``, with margin) and the most a plan may take.
+#: Bytes a whole plan holds per sample (its arrays, the trace's and the client's logs:
+#: measured 160 before plans could be streamed, with margin) and the most a plan may take.
+#: A streamed plan (``plan(..., streamed=True)``) holds its vertices only and is not limited.
 PLAN_BYTES_PER_SAMPLE = 200
 MAX_PLAN_BYTES = 2e9
 
