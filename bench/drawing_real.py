@@ -50,6 +50,7 @@ def run(clones=None, controller="pid+ff", only=None):
     from fivebar.runtime.drawing import draw
     from fivebar.runtime.drawing.dxf import DrawingError, DrawingWarning
     sources = json.loads((REAL / "SOURCES.json").read_text())
+    load_at_start = os.getloadavg()[0]
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         for entry in sources["files"]:
@@ -95,7 +96,7 @@ def run(clones=None, controller="pid+ff", only=None):
                        worst_rms_tracking_error_mm=max(r["rms_tracking_error_mm"] for r in traced),
                        all_within_1_mm_max_and_0_3_mm_rms=all(r["max_tracking_error_mm"] <= 1.0
                                                               and r["rms_tracking_error_mm"] <= 0.3 for r in traced))
-    return {"controller": controller, "machine": {"cores": os.cpu_count(), "load_average_at_start": os.getloadavg()[0],
+    return {"controller": controller, "machine": {"cores": os.cpu_count(), "load_average_at_start": load_at_start,
                                                   "load_average_at_end": os.getloadavg()[0]},
             "wall_s": round(sum(r["wall_s"] for r in results), 1), "summary": summary, "results": results}
 
