@@ -73,6 +73,14 @@ def long_stream_child(robot_s: float) -> dict:
         with open("/proc/self/statm") as fh:
             return int(fh.read().split()[1]) * resource.getpagesize()
 
+    def _peak_rss():
+        # VmHWM: this process image's peak (ru_maxrss would carry the parent's over the exec).
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
     robot = Robot.default()
     strokes = _circle_strokes(robot_s)
     quarc.configure(robot=robot, timing="lockstep")
@@ -85,7 +93,7 @@ def long_stream_child(robot_s: float) -> dict:
         wall = time.perf_counter() - t1
         samples, failure = len(trace.t), trace.failure
         del trace
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    peak = _peak_rss()
     return {"robot_time_s": float(p.duration), "plan_wall_s": t1 - t0, "stream_wall_s": wall,
             "speedup_over_real_time": float(p.duration) / wall, "samples": samples, "failure": failure,
             "rss_before_plan_MB": base / 1e6, "peak_rss_MB": peak / 1e6, "peak_growth_MB": (peak - base) / 1e6}
