@@ -234,13 +234,15 @@ def test_pid_law_hand_check_of_eq_6_7():
 
 def test_pid_law_is_written_once():
     """The PID's arithmetic lives in derive/laws.py: the runtime PID, the drawing client, the C
-    loop (scalar and lanes) and MATLAB's pid_step call the generated law and none carries its own."""
+    loop (scalar and lanes) and MATLAB's pid_step call the generated law and none carries its own
+    (the drawing client runs the generated law's own code on floats: drawing/scalar.py)."""
     from importlib import resources
     runtime = Path(str(resources.files("fivebar.runtime")))
     generated = Path(str(resources.files("fivebar.generated")))
     for path in (runtime / "control.py", runtime / "drawing" / "client.py"):
         text = path.read_text()
-        assert "laws.pid_step(" in text and "winding" not in text and "0.7 *" not in text, path
+        calls = "laws.pid_step(" in text or "scalar_law(laws.pid_step)" in text
+        assert calls and "winding" not in text and "0.7 *" not in text, path
     loop = (generated / "physical_loop.c").read_text()
     body = loop.split("static inline __attribute__((always_inline)) void fivebar_physical_law_pid_step(")[1]
     assert loop.count("fivebar_physical_law_pid_step(") == 3  # the law, the scalar loop, the lanes
