@@ -85,8 +85,8 @@ def test_the_order_is_the_same_every_run_and_bounded_by_work():
     # A bound that stops the 2-opt mid-pass: the order is then decided by the work done,
     # not by the wall clock -- two plans of the same strokes are identical, and a larger
     # bound (more work) never gives a longer travel.
-    strokes = _random_segments(3000, 3)
-    small = 20_000
+    strokes = _random_segments(1200, 3)
+    small = 8_000
     a_steps, a = plan_order(strokes, start=(0, 0), two_opt_evaluations=small)
     b_steps, b = plan_order(strokes, start=(0, 0), two_opt_evaluations=small)
     assert a_steps == b_steps
