@@ -1,12 +1,15 @@
 """Benchmark of `fivebar draw`: wall time of 20 s of robot time on the emulated rig.
 
 Targets: a drawing of 20 s of robot time takes <= 10 s of wall time (issue 9); a sheet of
-31,751 lines is ordered in <= 10 s (issue 23, ``ordering``); 3 minutes of robot time
-stream through the emulated board at least 10x faster than real time (issue 23,
-``long_stream``, with the memory the run holds). The lead
-registers :func:`bench_drawing` in bench/run.py (``BENCHMARKS``). Stand-alone:
+31,751 lines is ordered in <= 10 s, the same order on a second run (issue 23,
+``ordering``); 3 minutes of robot time stream through the emulated board at least 10x
+faster than real time in lockstep, and the memory of that run is bounded -- its peak
+resident memory within a quarter of what 160 B per extra sample over a 30 s run would add
+(issue 23, ``long_stream``). ``meets_target`` is all of them. Registered in bench/run.py
+(``drawing``):
 
-    python bench/drawing.py
+    python bench/run.py --only drawing --out bench/results.json      # ~1 min
+    python bench/drawing.py                                          # the same, to stdout
 """
 from __future__ import annotations
 
@@ -43,60 +46,99 @@ def silkscreen_lines(n_lines=SHEET_LINES, seed=1):
 
 
 LONG_ROBOT_S = 180.0
+SHORT_ROBOT_S = 30.0
 TARGET_LONG_SPEEDUP = 10.0
 
 
-def bench_long_stream() -> dict:
-    """Stream ~3 minutes of robot time (a 16 mm circle drawn over and over, in one plan)
-    through the emulated board in lockstep with the default controller: the speed-up over
-    real time and the memory the run holds (the plan's and the trace's arrays, per sample;
-    the process's peak resident size after the run)."""
-    import resource
+def _circle_strokes(robot_s):
+    """One stroke: a 16 mm circle drawn over and over for ~``robot_s`` s at the default speed."""
     import numpy as np
-
-    from fivebar.runtime import Robot, quarc
-    from fivebar.runtime.drawing.client import stream
-    from fivebar.runtime.drawing.trajectory import Limits, plan
-
-    robot = Robot.default()
-    lim = Limits()
+    from fivebar.runtime.drawing.trajectory import Limits
     th = np.linspace(0, 2 * np.pi, 181)
     circle = np.array([0.050, 0.112]) + 0.008 * np.stack([np.cos(th), np.sin(th)], -1)
-    turns = int(np.ceil(LONG_ROBOT_S * lim.speed / (2 * np.pi * 0.008)))
-    strokes = [np.concatenate([circle] + [circle[1:]] * (turns - 1))]
-    p = plan(robot, strokes, lim)
-    quarc.configure(robot=robot)
+    turns = int(np.ceil(robot_s * Limits().speed / (2 * np.pi * 0.008)))
+    return [np.concatenate([circle] + [circle[1:]] * (turns - 1))]
+
+
+def long_stream_child(robot_s: float) -> dict:
+    """In a fresh process: plan ~``robot_s`` s of robot time as a streamed plan, stream it
+    through the emulated board in lockstep (default controller) with the trace written to
+    a file; the wall time and the process's resident memory (peak, and before planning)."""
+    import resource
+    from fivebar.runtime import Robot, quarc
+    from fivebar.runtime.drawing.client import stream
+    from fivebar.runtime.drawing.trajectory import plan
+
+    def rss_now():
+        with open("/proc/self/statm") as fh:
+            return int(fh.read().split()[1]) * resource.getpagesize()
+
+    def _peak_rss():
+        # VmHWM: this process image's peak (ru_maxrss would carry the parent's over the exec).
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+    robot = Robot.default()
+    strokes = _circle_strokes(robot_s)
+    quarc.configure(robot=robot, timing="lockstep")
+    base = rss_now()
     t0 = time.perf_counter()
-    trace = stream(robot, p)
-    wall = time.perf_counter() - t0
-    held = sum(getattr(x, "nbytes", 0) for x in list(vars(p).values()) + list(vars(trace).values()))
-    peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    return {
-        "robot_time_s": float(p.duration),
-        "stream_wall_s": wall,
-        "speedup_over_real_time": float(p.duration) / wall,
-        "target_speedup": TARGET_LONG_SPEEDUP,
-        "meets_target": bool(float(p.duration) / wall >= TARGET_LONG_SPEEDUP),
-        "samples": int(len(trace.t)),
-        "plan_and_trace_MB": held / 1e6,
-        "plan_and_trace_bytes_per_sample": held / len(trace.t),
-        "process_peak_rss_MB": peak_rss / 1e6,
-        "failure": trace.failure,
-    }
+    p = plan(robot, strokes, streamed=True)
+    t1 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        trace = stream(robot, p, trace_file=Path(tmp) / "trace.bin")
+        wall = time.perf_counter() - t1
+        samples, failure = len(trace.t), trace.failure
+        del trace
+    peak = _peak_rss()
+    return {"robot_time_s": float(p.duration), "plan_wall_s": t1 - t0, "stream_wall_s": wall,
+            "speedup_over_real_time": float(p.duration) / wall, "samples": samples, "failure": failure,
+            "rss_before_plan_MB": base / 1e6, "peak_rss_MB": peak / 1e6, "peak_growth_MB": (peak - base) / 1e6}
+
+
+def bench_long_stream() -> dict:
+    """~3 minutes of robot time (a 16 mm circle drawn over and over) streamed through the
+    emulated board in lockstep with the default controller, 10x faster than real time the
+    target; memory bounded: the same run of ~30 s in another fresh process, the peak
+    resident memory of both (a plan held whole and its trace grew 160 B per sample)."""
+    import subprocess
+    runs = {}
+    for robot_s in (SHORT_ROBOT_S, LONG_ROBOT_S):
+        out = subprocess.run([sys.executable, __file__, "--long-stream-child", str(robot_s)], check=True,
+                             capture_output=True, text=True).stdout
+        runs[robot_s] = json.loads(out.strip().splitlines()[-1])
+    long, short = runs[LONG_ROBOT_S], runs[SHORT_ROBOT_S]
+    growth = long["peak_growth_MB"] - short["peak_growth_MB"]
+    return dict(long, target_speedup=TARGET_LONG_SPEEDUP,
+                meets_target=bool(long["speedup_over_real_time"] >= TARGET_LONG_SPEEDUP),
+                short_run=short,
+                peak_growth_3_min_minus_30_s_MB=growth,
+                bytes_per_extra_sample=growth * 1e6 / max(1, long["samples"] - short["samples"]),
+                memory_bounded=bool(growth < 0.25 * (long["samples"] - short["samples"]) * 160 / 1e6))
 
 
 def bench_ordering() -> dict:
-    """Order the synthetic 31,751-line sheet (k-d tree nearest neighbour + 2-opt, 2 s budget)."""
-    from fivebar.runtime.drawing.order import apply_order, plan_order
+    """Order the synthetic 31,751-line sheet (k-d tree nearest neighbour + 2-opt bounded by
+    work), twice: the wall time, and whether the two orders are identical."""
+    from fivebar.runtime.drawing.order import TWO_OPT_EVALUATIONS, apply_order, plan_order
     lines = silkscreen_lines()
     t0 = time.perf_counter()
     steps, stats = plan_order(lines, start=(0.0, 0.0), join_tol=0.05)
     apply_order(lines, steps, 0.05)
     wall = time.perf_counter() - t0
+    again, _ = plan_order(lines, start=(0.0, 0.0), join_tol=0.05)
     return {
         "lines": len(lines),
         "order_wall_s": wall,
-        "two_opt_budget_s": 2.0,
+        "two_opt_evaluations_bound": TWO_OPT_EVALUATIONS,
+        "two_opt_evaluations": stats["two_opt_evaluations"],
+        "two_opt_passes": stats["two_opt_passes"],
+        "two_opt_converged": stats["two_opt_converged"],
+        "two_opt_wall_s": stats["two_opt_s"],
+        "same_order_twice": again == steps,
         "strokes_after_joining": stats["strokes"],
         "travel_file_order_mm": stats["travel_file_order"],
         "travel_nearest_neighbour_mm": stats["travel_nearest_neighbour"],
@@ -135,21 +177,28 @@ def bench_drawing() -> dict:
         t2 = time.perf_counter()
     robot_s = float(p.duration)
     wall_stream = t2 - t1
-    return {
+    out = {
         "robot_time_s": robot_s,
         "prepare_and_plan_wall_s": t1 - t0,
         "stream_wall_s": wall_stream,
         "wall_per_robot_s": wall_stream / robot_s,
         "wall_s_for_20_s_robot": (t2 - t0) * TARGET_ROBOT_S / robot_s,
         "target_wall_s_for_20_s_robot": TARGET_WALL_S,
-        "meets_target": bool((t2 - t0) * TARGET_ROBOT_S / robot_s <= TARGET_WALL_S),
+        "meets_target_20_s": bool((t2 - t0) * TARGET_ROBOT_S / robot_s <= TARGET_WALL_S),
         "samples": int(len(trace.t)),
-        "ordering": bench_ordering(),
-        "long_stream": bench_long_stream(),
     }
+    out["ordering"] = bench_ordering()
+    out["long_stream"] = bench_long_stream()
+    out["meets_target"] = bool(out["meets_target_20_s"] and out["ordering"]["meets_target"]
+                               and out["ordering"]["same_order_twice"] and out["long_stream"]["meets_target"]
+                               and out["long_stream"]["memory_bounded"])
+    return out
 
 
 if __name__ == "__main__":
+    if sys.argv[1:2] == ["--long-stream-child"]:
+        print(json.dumps(long_stream_child(float(sys.argv[2]))))
+        sys.exit(0)
     result = bench_drawing()
     json.dump(result, sys.stdout, indent=1)
     print()
