@@ -22,7 +22,7 @@ help:
 	@echo "make wheel-check      build the wheel, install it (not editable) in a fresh venv, run the CLI and README from it"
 	@echo "make hil-doc          measure the emulated HIL board's clock (bench/hil.py, ~3 min) into docs/hil_timing.json and docs/hil.md"
 	@echo "make docs             re-render the measured numbers of docs/ and README from their records (after make demo: the house too)"
-	@echo "make check-docs       fail when docs/rig.md, python-control.md, singularity.md, hil.md or README's measured numbers differ from their records"
+	@echo "make check-docs       fail when docs/rig.md, python-control.md, singularity.md, hil.md, identification.md or README's measured numbers differ from their records"
 	@echo "make first-run        time a fresh clone's make demo (twice) and make test into bench/first_run.json (tens of minutes)"
 	@echo "make bench            benchmarks; figures written to out/bench/results.json (bench/results.json is the committed record); reports missed targets, exits 0"
 	@echo "make bench-check      the benchmarks, failing when a target is missed"
@@ -105,6 +105,7 @@ check-docs: $(STAMP)
 	$(VPY) -m fivebar.runtime.docrecords --check
 	$(VPY) -m fivebar.runtime.crossing.doc --check
 	$(VPY) -m fivebar.runtime.quarc.timingdoc --check
+	$(VPY) -m fivebar.runtime.identification.doc --check
 
 # A fresh clone's make demo (twice) and make test, timed (bench/first_run.json; tens of minutes).
 first-run:
@@ -136,7 +137,8 @@ demo: $(STAMP)
 	$(VENV)/bin/fivebar view --out $(OUT)/view.html --run $(OUT)
 
 identification-record: $(STAMP)
-	$(VPY) -m fivebar.runtime.identification.targets --out docs/identification_targets.json
+	nice -n 10 $(VPY) -m fivebar.runtime.identification.targets --out docs/identification_targets.json
+	$(VPY) -m fivebar.runtime.identification.doc --write
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

@@ -22,7 +22,7 @@ from fivebar.runtime.identification.targets import measure
 
 @pytest.fixture(scope="module")
 def record():
-    return measure(iterations=150, ideal=False)
+    return measure(iterations=150, ideal=False, vertical=False, coverage=False)
 
 
 def test_condition_number_of_the_excitation(record):
@@ -43,11 +43,33 @@ def test_friction_within_5_percent_and_the_intervals(record):
     q = record["quantised"]
     for n in ("viscous_1", "viscous_2", "coulomb_1", "coulomb_2"):
         assert abs(q[n]["relative_error"]) <= 0.05, (n, q[n])
-    # The stated sigmas are a lower bound (docs/identification.md: the errors are partly
-    # systematic): every true value lies within 4 sigma, most within 3.
+    # The stated intervals (statistical sigma plus the processing's systematic term) hold
+    # the truth: every true value within 3 sigma.
     z = np.array([abs(v["z"]) for v in q.values()])
-    assert z.max() <= 4.0, q
-    assert np.mean(z <= 3.0) >= 0.75, q
+    assert z.max() <= 3.0, q
+
+
+def test_intervals_cover_the_truth_for_another_robot_mounted_vertically():
+    """Coverage off the record's scenario: the other 'real' robot of TRUTHS, gravity in the
+    plane (eleven base parameters), another excitation, the true rig's start pose a fraction
+    of a count off. The intervals must hold the truth -- and stay narrow enough to mean
+    something (well-excited ones at most 1 %)."""
+    from fivebar.runtime.identify import VERTICAL_GRAVITY
+    from fivebar.runtime.identification.targets import _scenario, nominal_and_truth
+    nominal, truth = nominal_and_truth(variant=1, gravity=VERTICAL_GRAVITY)
+    # (Seeds 0 and 1 of this robot, vertical, take it to a stop: docs/identification.md.)
+    run = _scenario(nominal, truth, seed=2, iterations=150, q0_offset_counts=(0.3, -0.4), holdout_run=False)
+    p = run["parameters"]
+    assert {"mx12R", "mx22R", "my12", "my22"} <= set(p) and len(p) == 15
+    z = np.array([abs(v["z"]) for v in p.values()])
+    assert z.max() <= 3.0, p
+    for n in ("zz12R+rotor", "mx13R", "mx12R"):
+        assert p[n]["std"] <= 0.01 * abs(p[n]["truth"]), (n, p[n])
+    for n, v in p.items():
+        if v["truth"] and v["std"] <= 0.01 * abs(v["truth"]):
+            assert abs(v["relative_error"]) <= 0.02, (n, v)
+    for n in ("viscous_1", "viscous_2", "coulomb_1", "coulomb_2"):
+        assert abs(p[n]["relative_error"]) <= 0.05, (n, p[n])
 
 
 def test_identified_description_reproduces_a_held_out_trajectory(record):

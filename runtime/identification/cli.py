@@ -21,7 +21,11 @@ def register(subparsers, common_parser) -> None:
                               help="identify the robot from a log: identified.json, identified.toml, report")
     p.add_argument("log", type=Path, help="a log written by `fivebar excite` (or recorded alike)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
-    p.add_argument("--cutoff", type=float, default=10.0, help="zero-phase filter cut-off, Hz (default 10)")
+    p.add_argument("--method", choices=("filtered", "sampled"), default="filtered",
+                   help="filtered (default: zero-phase filter on the angles, for coarse encoders) or sampled (the "
+                        "sample-exact formulation for fine encoders, no filter on the angles)")
+    p.add_argument("--cutoff", type=float, default=None,
+                   help="zero-phase filter cut-off, Hz (default 14 with --method filtered, none with sampled)")
     p.add_argument("--holdout", type=float, default=0.2, help="fraction of the log kept out of the fit (default 0.2)")
     p.set_defaults(func=cmd_identify)
 
@@ -54,7 +58,9 @@ def cmd_identify(args) -> int:
     out = output_dir(args.out)
     robot = _robot(args)
     from .api import identify_log
-    data = identify_log(args.log, out, robot, cutoff=args.cutoff, holdout=args.holdout)
+    from .fit import DEFAULT_CUTOFF
+    cutoff = args.cutoff if args.cutoff is not None else (DEFAULT_CUTOFF if args.method == "filtered" else None)
+    data = identify_log(args.log, out, robot, cutoff=cutoff, holdout=args.holdout, method=args.method)
     print(f"condition number {data['condition_number']:.3g}; residual RMS "
           f"{', '.join(f'{v:.3g}' for v in data['residual_rms_nm'])} N m; hold-out RMS "
           f"{', '.join(f'{v:.3g}' for v in data['holdout_rms_nm'])} N m")

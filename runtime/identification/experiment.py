@@ -7,7 +7,8 @@ stabilising tracking controller -- the nominal model's torque along the referenc
 (feed-forward) plus a PD on the joint error -- and writes the two analog outputs, each
 voltage rounded to the DAC's code first so that the log holds exactly what the drives
 received. It logs the board's raw I/O per sample k: ``t, volts_1, volts_2, counts_1,
-counts_2`` (the counts read at t_k, the volts held over [t_k, t_k+1)), with a JSON
+counts_2`` (the counts read at t_k, unwrapped from the card's 24-bit counters; the volts
+held over [t_k, t_k+1)), with a JSON
 sidecar ``<log>.json``: board, sample rate, counts per revolution, calibration pose, DAC,
 the description used (its text and SHA-256) and the excitation.
 """
@@ -31,6 +32,10 @@ __all__ = ["LOG_COLUMNS", "ExperimentLog", "run_excitation", "write_log", "read_
 
 LOG_COLUMNS = ("t", "volts_1", "volts_2", "counts_1", "counts_2")
 BOARD_TYPES = ("q4", "q8_usb", "q2_usb")
+#: Half the range of the cards' encoder counters (24 bit): the client unwraps the counts it
+#: reads, so that an encoder finer than 2^24 counts per revolution can be logged (a joint
+#: moves far less than 2^23 counts in one sample).
+COUNTER_HALF = 1 << 23
 
 
 class LogError(FivebarError, ValueError):
@@ -104,8 +109,13 @@ def run_excitation(robot, excitation: Excitation, board: str = "q4", hil_module=
         d_f = np.zeros(2)
         worst = (0.0, 0.0)  # (|error| rad, t s)
         step = max(1, n // 10)
+        total = np.zeros(2, dtype=np.int64)   # the counts unwrapped (the card's counters wrap)
+        last = np.zeros(2, dtype=np.int64)
         while k < n and card.task_read_encoder(task, 1, counts) > 0:
-            q = q_cal + counts.astype(float) * (2 * np.pi / cpr)
+            step_counts = counts.astype(np.int64) - last
+            last = counts.astype(np.int64)
+            total += (step_counts + COUNTER_HALF) % (2 * COUNTER_HALF) - COUNTER_HALF
+            q = q_cal + total.astype(float) * (2 * np.pi / cpr)
             e = q_ref[k] - q
             d_f += alpha * ((e - prev_e) / dt - d_f) if k else 0.0
             tau = tau_ff[k] + kp * e + kd * d_f
@@ -116,7 +126,7 @@ def run_excitation(robot, excitation: Excitation, board: str = "q4", hil_module=
             if np.abs(e).max() > worst[0]:
                 worst = (float(np.abs(e).max()), k * dt)
             volts_log[k] = volts
-            counts_log[k] = counts
+            counts_log[k] = total
             k += 1
             if progress and k % step == 0:
                 progress(f"excite: {k * dt:5.1f} / {n * dt:.1f} s, tracking error "

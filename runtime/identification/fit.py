@@ -44,8 +44,17 @@ from ..errors import FivebarError
 from .excitation import identification_columns
 from .experiment import ExperimentLog, LogError
 
-__all__ = ["Identified", "identify", "IdentificationError", "NONNEGATIVE", "parameter_names"]
+__all__ = ["Identified", "identify", "identify_once", "IdentificationError", "NONNEGATIVE", "parameter_names", "sample_derivatives",
+           "sampled_regressor"]
 
+#: The zero-phase filter's default cut-off (Hz). Measured on the targets' seven runs
+#: (docs/identification_targets.json's scenarios, 4096 counts/rev at 1 kHz): 14 Hz leaves
+#: the well-excited base parameters within 0.53 %, 10 Hz within 0.98 %, 20 Hz 0.96 %; 7 Hz
+#: fails in the vertical mounting (13 %: the filter's reach leaves too few rows).
+DEFAULT_CUTOFF = 14.0
+#: The systematic term of the standard deviations: the fit repeated at cut-offs this factor
+#: below and above the chosen one (:func:`identify`).
+CUTOFF_SPREAD = 2**0.5
 #: Time blocks of the jackknife that widens the standard deviations (step 6).
 JACKKNIFE_BLOCKS = 10
 #: Parameters bounded below by zero in the fit (see step 5).
@@ -123,9 +132,125 @@ def _effective_fraction(r: np.ndarray) -> float:
     return 1.0 / total
 
 
-def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 0.05, holdout: float = 0.2,
+#: First and second derivative, central, eighth order (weights of q_k-4 .. q_k+4).
+D1_STENCIL = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0.0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])
+D2_STENCIL = np.array([-1 / 560, 8 / 315, -1 / 5, 8 / 5, -205 / 72, 8 / 5, -1 / 5, 8 / 315, -1 / 560])
+#: Samples kept clear of a joint's reversal or sticking transition on either side, in the
+#: sampled formulation: the stencil and Numerov reach 5; the rate that marks the transition
+#: (|q'| < min_rate) is itself a stencil estimate. Measured on the ideal-sensor log: 5 leaves
+#: 1.6e-6 in zz23R, 8 and 12 below 5e-7 in every parameter.
+STENCIL_REACH = 12
+
+
+def sample_derivatives(q: np.ndarray, h: float):
+    """(n, 2) sampled angles -> (q', q'') of the smooth curve through the samples (eighth
+    order central stencils; the first and last four samples are extrapolated, not used)."""
+    from scipy.ndimage import correlate1d
+    return (correlate1d(q, D1_STENCIL, axis=0, mode="nearest") / h,
+            correlate1d(q, D2_STENCIL, axis=0, mode="nearest") / h**2)
+
+
+def sampled_regressor(W: np.ndarray) -> np.ndarray:
+    """The regressor that the held voltages' torque (u_k-1 + u_k) / 2 matches exactly (to
+    O(h^4)), from the regressor W_k (n, 2, p) of the smooth curve through the samples.
+
+    Why: the second difference of the samples is exactly the hat-weighted mean of q'' over
+    [t_k-1, t_k+1] (q is C^1, whatever q'' does at the sample edges), and the same hat mean of
+    the drive torque of voltages held over [t_k-1, t_k) and [t_k, t_k+1) is (u_k-1 + u_k) / 2.
+    The equation of motion, hat-averaged, is W-bar beta = (u_k-1 + u_k) / 2 with W-bar the hat
+    mean of W(t). The samples lie on a smooth curve q~ (the held voltages' sawtooth averages
+    out of the hat mean at this order), whose regressor W~(t) is smooth, so W-bar = W~_k +
+    h^2/12 W~''_k + O(h^4) = (W_k-1 + 10 W_k + W_k+1) / 12 + O(h^4) -- Numerov's weights.
+    Evaluating W at the samples instead (W_k beta = torque) leaves an O(h^2) error: 1e-5 of
+    the torque on the emulated rig, 2.5e-5 in the parameters (docs/identification.md).
+    """
+    out = W.copy()
+    out[1:-1] = (W[:-2] + 10.0 * W[1:-1] + W[2:]) / 12.0
+    return out
+
+
+def _outside_domain(robot, log, q, qd, qdd) -> np.ndarray:
+    """(n,) states the model cannot evaluate (a stop at the workspace's edge, a wrong
+    calibration pose); IdentificationError when they are most of the log."""
+    model = robot._identification()
+    _, status = model.regressor(q, qd, qdd, robot._id_pk, float(robot.assembly), robot.singular_tol)
+    outside = status != 0
+    if outside.mean() > 0.5:
+        first = int(np.argmax(outside))
+        raise IdentificationError(f"{100 * outside.mean():.0f} % of the log lies outside the model's domain (first at "
+                                  f"t = {log.t[first]:.3f} s, angles {np.round(q[first], 4).tolist()} rad): is the log "
+                                  "from this robot (--robot) and is its calibration pose right?")
+    return outside
+
+
+def _clear_rows(q_raw, qd, outside, min_rate, reach) -> np.ndarray:
+    """(n, 2): joint i's equation usable at sample k -- joint i moves faster than
+    ``min_rate`` over k +- reach (its Coulomb sign is known and it does not stick), and the
+    other joint either does too or stands still over k +- reach (its angle unchanged: stuck,
+    q'' = 0). A joint reversing or starting to stick puts a jump into its q'' that the
+    stencils (and the filter) would spread into the other joint's equation (through M_12)."""
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d
+    size = 2 * reach + 1
+    moving = (np.abs(qd) > min_rate) & ~outside[:, None]
+    moving = minimum_filter1d(moving.astype(np.uint8), size=size, axis=0).astype(bool)
+    changed = np.zeros(q_raw.shape, dtype=np.uint8)
+    changed[1:] = q_raw[1:] != q_raw[:-1]
+    still = ~maximum_filter1d(changed, size=size, axis=0).astype(bool) & ~outside[:, None]
+    clear = moving & (moving | still)[:, ::-1]
+    clear[:reach] = clear[-reach:] = False
+    return clear
+
+
+
+def identify(log: ExperimentLog, robot, cutoff: float = DEFAULT_CUTOFF, min_rate: float = 0.05,
+             holdout: float = 0.2,
              decimate: int | None = None, bounded: bool = True, reach_periods: float = 1.0,
-             filter: str = "butterworth", raw_acceleration: bool = False, per_joint: bool = True) -> Identified:
+             filter: str = "butterworth", raw_acceleration: bool = False, per_joint: bool = True,
+             method: str = "filtered", systematic: bool = True) -> Identified:
+    """Identify the base parameters, the grouped rotor inertias and the friction from ``log``
+    (see :func:`identify_once` for the options), with standard deviations that include the
+    processing's systematic error.
+
+    ``systematic`` (with a filter): the fit is repeated with the cut-off a factor
+    CUTOFF_SPREAD below and above; the RMS of the two fits' departures from the main one is
+    added in quadrature to the statistical standard deviation. Why: with a coarse encoder the
+    errors are mostly systematic -- the filter acting through the regressor's nonlinearity,
+    reversals leaking through its reach, the controller feeding the quantisation back into
+    the volts -- and they change with the cut-off, a choice the data do not fix. The
+    residual-based sigma (even corrected for the residuals' autocorrelation, or from a
+    block jackknife) does not see them: over six runs of the targets scenario it covered the
+    truth at 3 sigma in 65 of 66 cases and 2 sigma in 61 (zz13R at 3.6 sigma); with this term,
+    see docs/identification.md.
+    """
+    kw = dict(min_rate=min_rate, holdout=holdout, decimate=decimate, bounded=bounded, reach_periods=reach_periods,
+              filter=filter, raw_acceleration=raw_acceleration, per_joint=per_joint, method=method)
+    main = identify_once(log, robot, cutoff, **kw)
+    if not systematic or cutoff is None:
+        return main
+    fs = float(log.meta["sample_rate_hz"])
+    alternates = []
+    for factor in (1.0 / CUTOFF_SPREAD, CUTOFF_SPREAD):
+        c = cutoff * factor
+        if c >= fs / 4:
+            continue
+        try:
+            alternates.append(identify_once(log, robot, c, **kw).values)
+        except IdentificationError:
+            continue
+    if not alternates:
+        return main
+    processing = np.sqrt(np.mean((np.array(alternates) - main.values) ** 2, axis=0))
+    main.settings.update(statistical_std=main.std.tolist(), processing_std=processing.tolist(),
+                         processing_cutoffs_hz=[cutoff / CUTOFF_SPREAD, cutoff * CUTOFF_SPREAD])
+    main.std = np.sqrt(main.std**2 + processing**2)
+    return main
+
+
+def identify_once(log: ExperimentLog, robot, cutoff: float = DEFAULT_CUTOFF, min_rate: float = 0.05,
+                  holdout: float = 0.2,
+                  decimate: int | None = None, bounded: bool = True, reach_periods: float = 1.0,
+                  filter: str = "butterworth", raw_acceleration: bool = False, per_joint: bool = True,
+                  method: str = "filtered") -> Identified:
     """Identify the base parameters, the grouped rotor inertias and the friction from ``log``.
 
     ``robot``: the description of the robot the log comes from (geometry, drive, encoder
@@ -140,6 +265,13 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
     the regressor) instead of from the filtered angles -- for fine encoders, where it keeps
     the accelerations' jumps at a reversal from being filtered twice. ``per_joint``: keep a
     joint's equation wherever that joint moves (default), or only where both do.
+
+    ``method``: "filtered" (default; the steps of the module docstring, for encoders whose
+    quantisation needs the filter before the angles are differentiated) or "sampled" (fine
+    encoders: the sample-exact formulation of :func:`sampled_regressor`, no filter on the
+    angles; ``cutoff`` None or a zero-phase filter applied to the regressor and the torque
+    only; a joint's equation is kept where both joints are clear of a reversal or sticking
+    transition over the stencil's and the filter's reach, or the other joint stands still).
     """
     from scipy.ndimage import minimum_filter1d
     from scipy.optimize import lsq_linear
@@ -159,6 +291,8 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
     u = P.gear_ratio * log.volts / P.torque_to_voltage  # joint-side drive torque over [t_k, t_k+1)
     tau = u.copy()
     tau[1:] = 0.5 * (u[1:] + u[:-1])
+    if method not in ("filtered", "sampled"):
+        raise ValueError(f"method must be 'filtered' or 'sampled', got {method!r}")
     if filter not in ("butterworth", "fir"):
         raise ValueError(f"filter must be 'butterworth' or 'fir', got {filter!r}")
     half = 0
@@ -178,44 +312,46 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
         sos = None
     else:
         sos = butter(4, cutoff, fs=fs, output="sos")
-    q = sosfiltfilt(sos, q_raw, axis=0)
     h = 1.0 / fs
-    qd = np.gradient(q, h, axis=0)
-    # q'' from the raw angles (the second difference over the hat [t_k-1, t_k+1], which the
-    # torque (u_k-1 + u_k) / 2 matches), filtered once with the regressor below: W is linear
-    # in q'', so its noise is filtered as if q had been, and the accelerations' jumps at a
-    # joint's reversal or sticking are not filtered twice.
-    if raw_acceleration:
-        qdd = np.empty_like(q_raw)
-        qdd[1:-1] = (q_raw[2:] - 2 * q_raw[1:-1] + q_raw[:-2]) / h**2
-        qdd[0], qdd[-1] = qdd[1], qdd[-2]
+    if method == "sampled":
+        q, qd, qdd = q_raw, *sample_derivatives(q_raw, h)
+        outside = _outside_domain(robot, log, q, qd, qdd)
+        if outside.any():  # rows there are left out below; a state the model can evaluate stands in
+            q, qd, qdd = (np.where(outside[:, None], x[np.argmin(outside)], x) for x in (q, qd, qdd))
+        W = sampled_regressor(identification_columns(robot, q, qd, qdd))
+        # Rows: the stencils' and Numerov's reach (STENCIL_REACH) plus the filter's.
+        reach = STENCIL_REACH + (0 if cutoff is None else 2 * half + 3 if half
+                                 else int(math.ceil(reach_periods * fs / cutoff)))
+        moving = _clear_rows(q_raw, qd, outside, min_rate, reach)
     else:
-        qdd = np.gradient(qd, h, axis=0)
-    # States the model cannot evaluate (a stop at the workspace's edge, a wrong calibration
-    # pose) are left out, with the filter's reach around them.
-    model = robot._identification()
-    _, status = model.regressor(q, qd, qdd, robot._id_pk, float(robot.assembly), robot.singular_tol)
-    outside = status != 0
-    if outside.mean() > 0.5:
-        first = int(np.argmax(outside))
-        raise IdentificationError(f"{100 * outside.mean():.0f} % of the log lies outside the model's domain (first at "
-                                  f"t = {log.t[first]:.3f} s, angles {np.round(q[first], 4).tolist()} rad): is the log "
-                                  "from this robot (--robot) and is its calibration pose right?")
-    if outside.any():
-        q, qd, qdd = (np.where(outside[:, None], x[np.argmin(outside)], x) for x in (q, qd, qdd))
-    W = identification_columns(robot, q, qd, qdd)
+        q = sosfiltfilt(sos, q_raw, axis=0)
+        qd = np.gradient(q, h, axis=0)
+        # q'' from the raw angles (the second difference over the hat [t_k-1, t_k+1], which the
+        # torque (u_k-1 + u_k) / 2 matches), filtered once with the regressor below: W is linear
+        # in q'', so its noise is filtered as if q had been, and the accelerations' jumps at a
+        # joint's reversal or sticking are not filtered twice.
+        if raw_acceleration:
+            qdd = np.empty_like(q_raw)
+            qdd[1:-1] = (q_raw[2:] - 2 * q_raw[1:-1] + q_raw[:-2]) / h**2
+            qdd[0], qdd[-1] = qdd[1], qdd[-2]
+        else:
+            qdd = np.gradient(qd, h, axis=0)
+        outside = _outside_domain(robot, log, q, qd, qdd)
+        if outside.any():
+            q, qd, qdd = (np.where(outside[:, None], x[np.argmin(outside)], x) for x in (q, qd, qdd))
+        W = identification_columns(robot, q, qd, qdd)
+        # Rows: both joints moving over the filter's reach, clear of the ends.
+        reach = 2 * half + 3 if half else (int(math.ceil(reach_periods * fs / cutoff)) if cutoff is not None else 3)
+        # Per joint: its equation is kept where that joint moves (its Coulomb sign is known, it
+        # does not stick) over the filter's reach; a stuck joint leaves the other's equation
+        # valid (its q'' is then zero, as the regressor has it).
+        moving = (np.abs(qd) > min_rate) & ~outside[:, None]
+        if not per_joint:
+            moving = np.repeat(np.all(moving, axis=1, keepdims=True), 2, axis=1)
+        moving = minimum_filter1d(moving.astype(np.uint8), size=2 * reach + 1, axis=0).astype(bool)
+        moving[:reach] = moving[-reach:] = False
     Wf = sosfiltfilt(sos, W, axis=0)
     tf = sosfiltfilt(sos, tau, axis=0)
-    # Rows: both joints moving over the filter's reach, clear of the ends.
-    reach = 2 * half + 3 if half else (int(math.ceil(reach_periods * fs / cutoff)) if cutoff is not None else 3)
-    # Per joint: its equation is kept where that joint moves (its Coulomb sign is known, it
-    # does not stick) over the filter's reach; a stuck joint leaves the other's equation
-    # valid (its q'' is then zero, as the regressor has it).
-    moving = (np.abs(qd) > min_rate) & ~outside[:, None]
-    if not per_joint:
-        moving = np.repeat(np.all(moving, axis=1, keepdims=True), 2, axis=1)
-    moving = minimum_filter1d(moving.astype(np.uint8), size=2 * reach + 1, axis=0).astype(bool)
-    moving[:reach] = moving[-reach:] = False
     D = decimate or (max(1, int(fs / (4 * cutoff))) if cutoff is not None else 1)
     idx = np.arange(0, len(q), D)
     n_fit_end = int(round(len(q) * (1 - holdout)))
@@ -284,7 +420,9 @@ def identify(log: ExperimentLog, robot, cutoff: float = 10.0, min_rate: float = 
     settings = {"cutoff_hz": cutoff, "filter": ("none" if cutoff is None else
                                                 "Kaiser-windowed FIR, symmetric" if filter == "fir" else
                                                 "Butterworth order 4, zero-phase (sosfiltfilt)"),
-                "differentiation": "central differences of the filtered encoder angles",
+                "differentiation": ("eighth-order central stencils of the raw encoder angles, regressor "
+                                    "Numerov-weighted (sampled formulation)" if method == "sampled" else
+                                    "central differences of the filtered encoder angles"), "method": method,
                 "decimation": D, "min_rate_rad_s": min_rate, "holdout_fraction": holdout,
                 "excluded_around_slow_joints_samples": reach,
                 "weights_per_joint_nm": sig.tolist(), "bounded": bounded,

@@ -153,6 +153,13 @@ def result_json(result: Identified, robot, log_path, description: Parameters | N
                  "interval_95": [float(v - 1.96 * s), float(v + 1.96 * s)]}
         if base in info:
             entry["expression"] = info[base].in_description + (" + gear_ratio**2*rotor_inertia" if n.endswith("+rotor") else "")
+        if n.endswith("+rotor"):
+            joint = "1" if base == "zz12R" else "2"
+            entry["grouped"] = {"of": [base, "gear_ratio**2*rotor_inertia"],
+                                "why": f"both multiply q''_{joint} alone (one column of the regressor): the data "
+                                       "determine their sum, whatever the excitation",
+                                "separate_by": "fixing either share from elsewhere -- the rotor from a run with the "
+                                               "links detached, or the link from its drawing"}
         quantities[n] = entry
     out = {"log": str(log_path), "model": robot.model, "condition_number": result.condition_number,
            "residual_rms_nm": result.residual_rms.tolist(), "holdout_rms_nm": result.holdout_rms.tolist(),
@@ -226,7 +233,10 @@ def write_outputs(result: Identified, robot, out, log_path) -> dict:
         failure = None
     data = result_json(result, robot, log_path, p)
     if p is not None:
-        text = description_toml(p, sources, robot.parameters, note=f"from {Path(log_path).name}")
+        text = description_toml(p, sources, robot.parameters,
+                                note=f"from {Path(log_path).name}. The rotor inertia is not identified apart from "
+                                     "zz12R and zz22R (one column each): this split keeps the links' share closest "
+                                     "to the nominal description (an assumption, not a measurement)")
         (out / "identified.toml").write_text(text, encoding="utf-8")
     else:
         data["description_failure"] = failure
