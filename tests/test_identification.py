@@ -22,7 +22,7 @@ from fivebar.runtime.identification.targets import measure
 
 @pytest.fixture(scope="module")
 def record():
-    return measure(iterations=150, ideal=False, vertical=False, coverage=False)
+    return measure(iterations=150, ideal=False, vertical=False, coverage=False, rotor=True)
 
 
 def test_condition_number_of_the_excitation(record):
@@ -78,6 +78,23 @@ def test_identified_description_reproduces_a_held_out_trajectory(record):
     assert record["holdout_trajectory_counts_rms"]["nominal"] > 2 * record["holdout_trajectory_counts_rms"]["identified"]
 
 
+def test_the_rotor_inertia_from_a_run_with_the_links_detached(record):
+    """The lab's protocol for what the assembled robot cannot separate: the drives excited
+    with the links off give N^2 J_m per joint; taken out of the assembled fit, they leave
+    the proximal links' zz12R and zz22R alone, and the description carries the rotor."""
+    r = record["rotor_protocol"]
+    assert r["condition_number_design"] <= 100
+    for n, v in r["detached"].items():
+        assert abs(v["relative_error"]) <= 0.05 and abs(v["z"]) <= 3.0, (n, v)
+    ri = r["rotor_inertia"]
+    assert abs(ri["relative_error"]) <= 0.05 and ri["in_description"] == ri["identified"]
+    assert abs(ri["nominal"] / ri["truth"] - 1) > 0.2  # the nominal's was 30 % off
+    sep = r["separated"]
+    assert "zz12R+rotor" not in sep and "zz22R+rotor" not in sep
+    for n in ("zz12R", "zz22R"):
+        assert abs(sep[n]["relative_error"]) <= 0.02 and abs(sep[n]["z"]) <= 3.0, (n, sep[n])
+
+
 def test_rotor_inertia_shares_the_proximal_links_column():
     """Why the rotor inertia is identified grouped: its column is zz12R's (and zz22R's)."""
     from fivebar.runtime.identification.excitation import identification_columns
@@ -118,6 +135,11 @@ def test_cli_writes_a_loadable_description_and_the_report(cli_run):
     for q in data["quantities"].values():
         assert np.isfinite(q["value"]) and np.isfinite(q["std"]) and q["unit"]
     assert np.isfinite(data["holdout_rms_nm"]).all() and data["condition_number"] > 1
+    # The rotor inertia is marked grouped, and the description's split says it assumes.
+    assert data["quantities"]["zz12R+rotor"]["grouped"]["of"] == ["zz12R", "gear_ratio**2*rotor_inertia"]
+    assert "grouped" not in data["quantities"]["zz13R"]
+    assert "an assumption, not a measurement" in (out / "identified.toml").read_text().splitlines()[1]
+    assert set(data["settings"]) >= {"statistical_std", "processing_std"}
     robot = Robot.from_file(out / "identified.toml", backend="numpy")
     beta = dict(zip(robot.base_parameter_names, robot.base_parameters()))
     n2j = robot.parameters.gear_ratio**2 * robot.parameters.rotor_inertia

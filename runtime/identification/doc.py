@@ -54,6 +54,8 @@ def render_readme(rec: dict) -> str:
     before = max(abs(p["relative_error"]) for p in rec["ideal_filtered_method"].values()
                  if p["relative_error"] is not None)
     h, hv = rec["holdout_trajectory_counts_rms"], rec["vertical"]["holdout_trajectory_counts_rms"]
+    rot = rec["rotor_protocol"]["rotor_inertia"]
+    sep = _worst(rec["rotor_protocol"]["separated"], ("zz12R", "zz22R"))
     return (f"Horizontal: the well-excited base parameters within {abs(wq[1]) * 100:.2f} % (worst {wq[0]}), "
             f"friction within {abs(fq[1]) * 100:.2f} %, a held-out trajectory reproduced within "
             f"{h['identified']:.2f} counts RMS (the nominal description: {h['nominal']:.2f}). Vertical (gravity in "
@@ -64,7 +66,9 @@ def render_readme(rec: dict) -> str:
             f"over {cov['runs']} runs (two 'real' robots, three excitations, both mountings; largest "
             f"|z| {cov['max_abs_z']:.1f}, RMS z {cov['rms_z']:.2f}: conservative). Ideal sensors (2^{int(rec['ideal_counts_per_rev']).bit_length() - 1} "
             f"counts/rev), sample-exact formulation: every quantity within {ideal:.1e} relative (the filtered "
-            f"formulation on the same log: {before:.1e}).")
+            f"formulation on the same log: {before:.1e}). The rotor inertia from a run with the links detached: "
+            f"{_pct(rot['relative_error'])} (the nominal description's was {_pct(rot['nominal'] / rot['truth'] - 1)}); "
+            f"with it taken out, zz12R and zz22R alone within {abs(sep[1]) * 100:.2f} %.")
 
 
 def render_table(rec: dict) -> str:

@@ -35,7 +35,8 @@ import numpy as np
 
 from ..errors import FivebarError
 
-__all__ = ["Excitation", "design_excitation", "ExcitationError", "identification_columns", "drive_torque_model",
+__all__ = ["Excitation", "design_excitation", "ExcitationError", "identification_columns", "links_detached",
+           "drive_torque_model",
            "RATE_BAND"]
 
 #: Coulomb friction sign(q') is smoothed as tanh(q' / RATE_BAND) in the design (rad/s).
@@ -99,14 +100,27 @@ class Excitation:
                    float(d["duration_s"]), float(d.get("condition_number", math.nan)), dict(d.get("margins", {})))
 
 
+def links_detached(parameters) -> bool:
+    """True for a description without links (every link's mass and inertia zero): the
+    drives alone, as on the bench when the links are taken off to measure the rotors."""
+    return all(getattr(parameters, f"{k}{link}") == 0.0 for k in ("m", "I") for link in ("12", "13", "22", "23"))
+
+
 def identification_columns(robot, q, qd, qdd, sign=None) -> np.ndarray:
     """(n, 2) states -> (n, 2, nb + 4) the identification regressor: the base regressor, then
     viscous (q'_1, q'_2) and Coulomb (sign q'_1, sign q'_2) columns of each joint.
 
     ``sign``: the Coulomb columns (n, 2) to use instead of sign(q') (the design smooths them).
     The rotor inertia N^2 J_m acts through the columns of zz12R and zz22R (q''_i): it is
-    identified grouped with them.
+    identified grouped with them. With the links detached (:func:`links_detached`) the
+    regressor is the drives' alone: (n, 2, 6), N^2 J_m of each joint (q''_i), then the friction.
     """
+    if links_detached(robot.parameters):
+        s = np.sign(qd) if sign is None else sign
+        W = np.zeros(np.shape(q)[:1] + (2, 6))
+        for i in range(2):
+            W[:, i, i], W[:, i, 2 + i], W[:, i, 4 + i] = qdd[:, i], qd[:, i], s[:, i]
+        return W
     Y = robot.regressor(q, qd, qdd)
     n = Y.shape[0]
     drive = np.zeros((n, 2, 4))

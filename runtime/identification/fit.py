@@ -36,15 +36,16 @@ Steps:
 from __future__ import annotations
 
 import math
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import FivebarError
-from .excitation import identification_columns
+from .excitation import identification_columns, links_detached
 from .experiment import ExperimentLog, LogError
 
-__all__ = ["Identified", "identify", "identify_once", "IdentificationError", "NONNEGATIVE", "parameter_names", "sample_derivatives",
+__all__ = ["Identified", "identify", "identify_once", "separate_rotor", "IdentificationError", "NONNEGATIVE", "parameter_names", "sample_derivatives",
            "sampled_regressor"]
 
 #: The zero-phase filter's default cut-off (Hz). Measured on the targets' seven runs
@@ -58,7 +59,7 @@ CUTOFF_SPREAD = 2**0.5
 #: Time blocks of the jackknife that widens the standard deviations (step 6).
 JACKKNIFE_BLOCKS = 10
 #: Parameters bounded below by zero in the fit (see step 5).
-NONNEGATIVE = ("zz12R+rotor", "zz13R", "zz22R+rotor", "mx13R", "mx12R", "mx22R", "ir13", "ir23",
+NONNEGATIVE = ("rotor_1", "rotor_2", "zz12R+rotor", "zz13R", "zz22R+rotor", "mx13R", "mx12R", "mx22R", "ir13", "ir23",
                "viscous_1", "viscous_2", "coulomb_1", "coulomb_2")
 
 
@@ -91,6 +92,8 @@ class Identified:
 
 
 def parameter_names(robot) -> tuple:
+    if links_detached(robot.parameters):
+        return ("rotor_1", "rotor_2", "viscous_1", "viscous_2", "coulomb_1", "coulomb_2")
     base = list(robot.base_parameter_names)
     for j, name in ((1, "zz12R"), (2, "zz22R")):
         base[base.index(name)] = f"{name}+rotor"
@@ -98,6 +101,8 @@ def parameter_names(robot) -> tuple:
 
 
 def _units(robot) -> tuple:
+    if links_detached(robot.parameters):
+        return ("kg*m^2",) * 2 + ("N*m*s/rad",) * 2 + ("N*m",) * 2
     return tuple(b.unit for b in robot.base_parameter_info()) + ("N*m*s/rad",) * 2 + ("N*m",) * 2
 
 
@@ -200,6 +205,32 @@ def _clear_rows(q_raw, qd, outside, min_rate, reach) -> np.ndarray:
     clear[:reach] = clear[-reach:] = False
     return clear
 
+
+
+def separate_rotor(assembled: Identified, detached: Identified, robot) -> Identified:
+    """The assembled fit with the rotors taken out: zz12R = (zz12R+rotor) - N^2 J_m,1 and
+    zz22R likewise, N^2 J_m,i from ``detached`` (a fit of the same drives with the links
+    taken off: :func:`identify` on a description without links), their variances added.
+
+    The lab's protocol for what the assembled robot cannot tell apart (the rotor's column is
+    the proximal link's). The description's one rotor_inertia is the inverse-variance mean
+    of the two joints' (settings["rotor_inertia_fixed_kg_m2"], motor side)."""
+    if tuple(detached.names[:2]) != ("rotor_1", "rotor_2"):
+        raise IdentificationError("separate_rotor needs a fit of the drives with the links detached (rotor_1, "
+                                  f"rotor_2, ...), got {', '.join(detached.names)}")
+    names, values, std = list(assembled.names), assembled.values.copy(), assembled.std.copy()
+    for j, name in ((0, "zz12R"), (1, "zz22R")):
+        k = names.index(f"{name}+rotor")
+        values[k] -= detached.values[j]
+        std[k] = math.hypot(std[k], detached.std[j])
+        names[k] = name
+    w = 1.0 / np.maximum(detached.std[:2], 1e-300) ** 2
+    n2j = float(np.sum(w * detached.values[:2]) / np.sum(w))
+    settings = dict(assembled.settings, rotor_inertia_fixed_kg_m2=n2j / robot.parameters.gear_ratio**2,
+                    rotor_from="a fit of the drives with the links detached: N^2 J_m per joint "
+                               f"{detached.values[0]:.6g} +- {detached.std[0]:.2g}, {detached.values[1]:.6g} +- "
+                               f"{detached.std[1]:.2g} kg m^2")
+    return dataclasses.replace(assembled, names=tuple(names), values=values, std=std, settings=settings)
 
 
 def identify(log: ExperimentLog, robot, cutoff: float = DEFAULT_CUTOFF, min_rate: float = 0.05,

@@ -48,11 +48,13 @@ def to_description(result: Identified, robot) -> tuple[Parameters, dict]:
         pk = model.extended(p.vector(PARAMETER_ORDER))
         return model.base_values(pk)[model.columns(robot.gravity)]
 
+    fixed = result.settings.get("rotor_inertia_fixed_kg_m2")  # separate_rotor: the rotor is known
+    grouped = fixed is None
     target = {}
     for n in names:
         if n in ("my13", "my23", "my12", "my22"):
             continue
-        key = f"{n}+rotor" if n in ("zz12R", "zz22R") else n
+        key = f"{n}+rotor" if grouped and n in ("zz12R", "zz22R") else n
         target[n] = result.value(key)
     keys = list(target)
     scale = np.array([abs(target[k]) + 1e-12 for k in keys])
@@ -61,13 +63,16 @@ def to_description(result: Identified, robot) -> tuple[Parameters, dict]:
         b = dict(zip(names, beta(x)))
         out = []
         for k in keys:
-            v = b[k] + (N2 * x[12] if k in ("zz12R", "zz22R") else 0.0)
+            v = b[k] + (N2 * x[12] if grouped and k in ("zz12R", "zz22R") else 0.0)
             out.append((v - target[k]))
         return np.array(out) / scale
 
     xs = np.abs(x0)
     bounds = [(1e-6 / xs[j], None) for j in range(4)] + [(0.0, a / xs[4 + j]) for j, a in enumerate(lengths)] \
         + [(1e-18 / xs[8 + j], None) for j in range(4)] + [(0.0, None)]
+    if not grouped:  # the rotor measured apart: held at its value (y = x / xs = 1)
+        xs[12] = max(float(fixed), 1e-12)
+        bounds[12] = (1.0, 1.0)
 
     def objective(y):
         return float(np.sum((y - 1.0) ** 2))
@@ -93,7 +98,8 @@ def to_description(result: Identified, robot) -> tuple[Parameters, dict]:
         for field in ("mass", "com", "inertia"):
             sources[f"links.{k}.{field}"] = how
     sources["rig.rotor_inertia"] = (how + " (the rotor inertia is grouped with zz12R and zz22R: this split takes the "
-                                    "links' share from the nominal description)")
+                                    "links' share from the nominal description)") if grouped else \
+        f"fivebar identify: {result.settings['rotor_from']}"
     sources["rig.viscous"] = sources["rig.coulomb"] = "fivebar identify: identified (weighted bounded least squares)"
     sources["rig.stiction"] = "the nominal description's breakaway (not identified), at least the identified Coulomb"
     return p, sources

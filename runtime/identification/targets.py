@@ -10,7 +10,9 @@ the encoder readings are compared. The same for the vertical mounting (gravity -
 along the base's y axis, in the plane: eleven base parameters). Coverage: five more runs
 (two 'real' robots, three excitation seeds, the true rig's start pose a fraction of a
 count off the calibration pose) -- how often the stated intervals hold the truth.
-Finally near-ideal sensors (24-bit DAC, 2^33 counts/rev), identified with the sampled
+The rotor inertia apart: the drives excited with the links detached (the emulated rig of
+the description without links, 10 s), N^2 J_m and friction per joint identified, then
+taken out of the assembled fit. Finally near-ideal sensors (24-bit DAC, 2^33 counts/rev), identified with the sampled
 formulation (no filter; eighth-order stencils, Numerov-weighted regressor) and, for
 comparison, with the filtered one.
 tests/test_identification.py asserts on the same function; docs/identification.md and the
@@ -27,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["nominal_and_truth", "measure", "true_values", "IDEAL_COUNTS_PER_REV"]
+__all__ = ["nominal_and_truth", "measure", "true_values", "IDEAL_COUNTS_PER_REV", "detached", "rotor_protocol"]
 
 #: The near-ideal encoder (counts per joint revolution; the client unwraps the card's 24-bit
 #: counters). The sampled formulation's error is the encoder's quantisation: with 2^30 counts
@@ -108,7 +110,8 @@ def _scenario(nominal, truth, seed: int, iterations: int, q0_offset_counts=(0.0,
     out = {"seed": seed, "q0_offset_counts": list(map(float, q0_offset_counts)),
            "condition_number_design": ex.condition_number, "condition_number_fit": result.condition_number,
            "samples": len(log.t), "fit_rows": result.rows, "residual_rms_nm": result.residual_rms.tolist(),
-           "holdout_rms_nm": result.holdout_rms.tolist(), "parameters": _compare(result, true_values(rt))}
+           "holdout_rms_nm": result.holdout_rms.tolist(), "parameters": _compare(result, true_values(rt)),
+           "_result": result}
     say(f"targets: identified (seed {seed}, {rn.parameters.gy:+g} m/s^2 gravity)")
     if holdout_run:
         # Held-out trajectory: true rig, identified description, nominal description.
@@ -126,6 +129,44 @@ def _scenario(nominal, truth, seed: int, iterations: int, q0_offset_counts=(0.0,
     return out
 
 
+def detached(parameters):
+    """The description with the links taken off (every link's mass and inertia zero): the drives alone."""
+    return dataclasses.replace(parameters, **{f"{k}{link}": 0.0 for k in ("m", "I") for link in ("12", "13", "22", "23")})
+
+
+def rotor_protocol(nominal, truth, assembled, iterations: int = 150, duration: float = 10.0) -> dict:
+    """The lab's way to the rotor inertia: excite the drives with the links detached (here: the
+    emulated rig of the description without links), identify N^2 J_m and the friction per
+    joint, then take the rotors out of the assembled fit ``assembled`` (fit.separate_rotor)."""
+    from .. import quarc
+    from ..robot import Robot
+    from .excitation import design_excitation
+    from .experiment import run_excitation
+    from .fit import identify, separate_rotor
+    from .output import to_description
+    rn, rt = Robot(nominal, backend="auto"), Robot(truth, backend="auto")
+    dn, dt = Robot(detached(nominal), backend="auto"), Robot(detached(truth), backend="auto")
+    ex = design_excitation(dn, duration=duration, iterations=iterations, seed=0)
+    quarc.configure(robot=dt, timing="lockstep")
+    log = run_excitation(dn, ex)
+    quarc.configure()
+    res = identify(log, dn)
+    P = truth
+    n2j = P.gear_ratio**2 * P.rotor_inertia
+    tv_d = {"rotor_1": n2j, "rotor_2": n2j, "viscous_1": P.viscous[0], "viscous_2": P.viscous[1],
+            "coulomb_1": P.coulomb[0], "coulomb_2": P.coulomb[1]}
+    sep = separate_rotor(assembled, res, rn)
+    tv = true_values(rt)
+    tv["zz12R"], tv["zz22R"] = tv.pop("zz12R+rotor") - n2j, tv.pop("zz22R+rotor") - n2j
+    desc, _ = to_description(sep, rn)
+    return {"duration_s": duration, "condition_number_design": ex.condition_number,
+            "condition_number_fit": res.condition_number, "detached": _compare(res, tv_d),
+            "separated": _compare(sep, tv),
+            "rotor_inertia": {"identified": sep.settings["rotor_inertia_fixed_kg_m2"], "truth": P.rotor_inertia,
+                              "nominal": nominal.rotor_inertia, "in_description": desc.rotor_inertia,
+                              "relative_error": sep.settings["rotor_inertia_fixed_kg_m2"] / P.rotor_inertia - 1}}
+
+
 def coverage_summary(runs) -> dict:
     """How often the stated intervals cover the truth over ``runs`` (each a _scenario dict)."""
     z = np.array([abs(v["z"]) for r in runs for v in r["parameters"].values()])
@@ -140,7 +181,7 @@ COVERAGE_RUNS = ((0, 1, (0.3, -0.2)), (0, 2, (-0.4, 0.1)), (1, 0, (0.2, 0.4)), (
 
 
 def measure(iterations: int = 150, ideal: bool = True, vertical: bool = True, coverage: bool = True,
-            progress=None) -> dict:
+            rotor: bool = True, progress=None) -> dict:
     """Run the scenarios of the module docstring; a JSON-ready record."""
     from .. import quarc
     from ..identify import VERTICAL_GRAVITY
@@ -153,6 +194,7 @@ def measure(iterations: int = 150, ideal: bool = True, vertical: bool = True, co
     start = time.perf_counter()
     nominal, truth = nominal_and_truth()
     main = _scenario(nominal, truth, 0, iterations, say=say)
+    assembled = main.pop("_result")
     record = {"scenario": __doc__.split("\n\n")[1].replace("\n", " ")}
     record.update({k: v for k, v in main.items() if k not in ("parameters", "seed", "q0_offset_counts")})
     record["quantised"] = main["parameters"]
@@ -160,6 +202,7 @@ def measure(iterations: int = 150, ideal: bool = True, vertical: bool = True, co
     if vertical:
         vn, vt = nominal_and_truth(gravity=VERTICAL_GRAVITY)
         record["vertical"] = _scenario(vn, vt, 0, iterations, say=say)
+        record["vertical"].pop("_result")
         record["vertical"]["gravity_m_s2"] = list(VERTICAL_GRAVITY)
         say(f"targets: vertical ({time.perf_counter() - start:.1f} s)")
     if coverage:
@@ -169,6 +212,7 @@ def measure(iterations: int = 150, ideal: bool = True, vertical: bool = True, co
             vn, vt = nominal_and_truth(variant=variant)
             r = _scenario(vn, vt, seed, iterations, q0_offset_counts=off, holdout_run=False)
             r["truth_variant"] = variant
+            r.pop("_result")
             extra.append(r)
             say(f"targets: coverage run {len(extra)}/{len(COVERAGE_RUNS)} ({time.perf_counter() - start:.1f} s)")
         record["coverage_runs"] = [{k: r[k] for k in ("truth_variant", "seed", "q0_offset_counts")} |
@@ -176,6 +220,9 @@ def measure(iterations: int = 150, ideal: bool = True, vertical: bool = True, co
                                     "relative_error": {n: v["relative_error"] for n, v in r["parameters"].items()}}
                                    for r in extra]
         record["coverage"] = coverage_summary(runs + extra)
+    if rotor:
+        record["rotor_protocol"] = rotor_protocol(nominal, truth, assembled, iterations=iterations)
+        say(f"targets: rotor with the links detached ({time.perf_counter() - start:.1f} s)")
     if ideal:
         fine = dict(counts_per_rev=IDEAL_COUNTS_PER_REV, dac_bits=24)
         rn_i = Robot(dataclasses.replace(nominal, **fine), backend="auto")
