@@ -8,7 +8,8 @@ with N and K_tt from the description (the drive's torque constant), beta the bas
 parameters (derive/regressor.py). The reflected rotor inertia N^2 J_m has the same column
 as zz_i2R (both multiply q''_i only): what the data determine is their sum per joint,
 ``zz12R+rotor`` and ``zz22R+rotor``; J_m alone needs the link's share from elsewhere
-(:func:`to_description` takes it from the description closest to the nominal one).
+(:func:`to_description` takes it from the description closest to the nominal one), or the
+rotors measured with the links detached (:func:`separate_rotor`).
 
 Steps:
 
@@ -17,6 +18,8 @@ Steps:
    at t_k see the hat-weighted mean of the motion, so the torque there is (u_k-1 + u_k)/2.
 2. q filtered zero-phase (Butterworth, ``cutoff`` Hz, forward and backward), q' and q''
    by central differences of the filtered q (with fine encoders q'' from the raw q).
+   ``method="sampled"`` instead: no filter on q, the sample-exact pairing of
+   :func:`sampled_regressor` (fine encoders only).
 3. The regressor W and the torque filtered by the same zero-phase filter (parallel
    filtering keeps W beta = tau where it held before), then decimated.
 4. Equations kept: joint i's where joint i moves (|q'_i| above ``min_rate`` over the
@@ -31,12 +34,14 @@ Steps:
    either sign.
 6. Standard deviations from sigma^2 (A^T A)^-1 of the weighted problem, sigma^2 from the
    residual, inflated by the residuals' correlation time (effective number of samples),
-   or from a block jackknife over ten time blocks where that is larger.
+   or from a block jackknife over ten time blocks where that is larger; :func:`identify`
+   adds in quadrature the processing's systematic term (the fit at cut-offs a factor
+   sqrt 2 apart).
 """
 from __future__ import annotations
 
-import math
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
