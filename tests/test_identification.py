@@ -22,7 +22,7 @@ from fivebar.runtime.identification.targets import measure
 
 @pytest.fixture(scope="module")
 def record():
-    return measure(iterations=150, ideal=False)
+    return measure(iterations=150, ideal=False, vertical=False, coverage=False, rotor=True)
 
 
 def test_condition_number_of_the_excitation(record):
@@ -43,17 +43,56 @@ def test_friction_within_5_percent_and_the_intervals(record):
     q = record["quantised"]
     for n in ("viscous_1", "viscous_2", "coulomb_1", "coulomb_2"):
         assert abs(q[n]["relative_error"]) <= 0.05, (n, q[n])
-    # The stated sigmas are a lower bound (docs/identification.md: the errors are partly
-    # systematic): every true value lies within 4 sigma, most within 3.
+    # The stated intervals (statistical sigma plus the processing's systematic term) hold
+    # the truth: every true value within 3 sigma.
     z = np.array([abs(v["z"]) for v in q.values()])
-    assert z.max() <= 4.0, q
-    assert np.mean(z <= 3.0) >= 0.75, q
+    assert z.max() <= 3.0, q
+
+
+def test_intervals_cover_the_truth_for_another_robot_mounted_vertically():
+    """Coverage off the record's scenario: the other 'real' robot of TRUTHS, gravity in the
+    plane (eleven base parameters), another excitation, the true rig's start pose a fraction
+    of a count off. The intervals must hold the truth -- and stay narrow enough to mean
+    something (well-excited ones at most 1 %)."""
+    from fivebar.runtime.identify import VERTICAL_GRAVITY
+    from fivebar.runtime.identification.targets import _scenario, nominal_and_truth
+    nominal, truth = nominal_and_truth(variant=1, gravity=VERTICAL_GRAVITY)
+    # (Seeds 0 and 1 of this robot, vertical, take it to a stop: docs/identification.md.)
+    run = _scenario(nominal, truth, seed=2, iterations=150, q0_offset_counts=(0.3, -0.4), holdout_run=False)
+    p = run["parameters"]
+    assert {"mx12R", "mx22R", "my12", "my22"} <= set(p) and len(p) == 15
+    z = np.array([abs(v["z"]) for v in p.values()])
+    assert z.max() <= 3.0, p
+    for n in ("zz12R+rotor", "mx13R", "mx12R"):
+        assert p[n]["std"] <= 0.01 * abs(p[n]["truth"]), (n, p[n])
+    for n, v in p.items():
+        if v["truth"] and v["std"] <= 0.01 * abs(v["truth"]):
+            assert abs(v["relative_error"]) <= 0.02, (n, v)
+    for n in ("viscous_1", "viscous_2", "coulomb_1", "coulomb_2"):
+        assert abs(p[n]["relative_error"]) <= 0.05, (n, p[n])
 
 
 def test_identified_description_reproduces_a_held_out_trajectory(record):
     assert record["holdout_trajectory_counts_rms"]["identified"] <= 2.0
     # ... and it means something: the nominal description does not.
     assert record["holdout_trajectory_counts_rms"]["nominal"] > 2 * record["holdout_trajectory_counts_rms"]["identified"]
+
+
+def test_the_rotor_inertia_from_a_run_with_the_links_detached(record):
+    """The lab's protocol for what the assembled robot cannot separate: the drives excited
+    with the links off give N^2 J_m per joint; taken out of the assembled fit, they leave
+    the proximal links' zz12R and zz22R alone, and the description carries the rotor."""
+    r = record["rotor_protocol"]
+    assert r["condition_number_design"] <= 100
+    for n, v in r["detached"].items():
+        assert abs(v["relative_error"]) <= 0.05 and abs(v["z"]) <= 3.0, (n, v)
+    ri = r["rotor_inertia"]
+    assert abs(ri["relative_error"]) <= 0.05 and ri["in_description"] == ri["identified"]
+    assert abs(ri["nominal"] / ri["truth"] - 1) > 0.2  # the nominal's was 30 % off
+    sep = r["separated"]
+    assert "zz12R+rotor" not in sep and "zz22R+rotor" not in sep
+    for n in ("zz12R", "zz22R"):
+        assert abs(sep[n]["relative_error"]) <= 0.02 and abs(sep[n]["z"]) <= 3.0, (n, sep[n])
 
 
 def test_rotor_inertia_shares_the_proximal_links_column():
@@ -96,6 +135,11 @@ def test_cli_writes_a_loadable_description_and_the_report(cli_run):
     for q in data["quantities"].values():
         assert np.isfinite(q["value"]) and np.isfinite(q["std"]) and q["unit"]
     assert np.isfinite(data["holdout_rms_nm"]).all() and data["condition_number"] > 1
+    # The rotor inertia is marked grouped, and the description's split says it assumes.
+    assert data["quantities"]["zz12R+rotor"]["grouped"]["of"] == ["zz12R", "gear_ratio**2*rotor_inertia"]
+    assert "grouped" not in data["quantities"]["zz13R"]
+    assert "an assumption, not a measurement" in (out / "identified.toml").read_text().splitlines()[1]
+    assert set(data["settings"]) >= {"statistical_std", "processing_std"}
     robot = Robot.from_file(out / "identified.toml", backend="numpy")
     beta = dict(zip(robot.base_parameter_names, robot.base_parameters()))
     n2j = robot.parameters.gear_ratio**2 * robot.parameters.rotor_inertia

@@ -48,11 +48,13 @@ def to_description(result: Identified, robot) -> tuple[Parameters, dict]:
         pk = model.extended(p.vector(PARAMETER_ORDER))
         return model.base_values(pk)[model.columns(robot.gravity)]
 
+    fixed = result.settings.get("rotor_inertia_fixed_kg_m2")  # separate_rotor: the rotor is known
+    grouped = fixed is None
     target = {}
     for n in names:
         if n in ("my13", "my23", "my12", "my22"):
             continue
-        key = f"{n}+rotor" if n in ("zz12R", "zz22R") else n
+        key = f"{n}+rotor" if grouped and n in ("zz12R", "zz22R") else n
         target[n] = result.value(key)
     keys = list(target)
     scale = np.array([abs(target[k]) + 1e-12 for k in keys])
@@ -61,13 +63,16 @@ def to_description(result: Identified, robot) -> tuple[Parameters, dict]:
         b = dict(zip(names, beta(x)))
         out = []
         for k in keys:
-            v = b[k] + (N2 * x[12] if k in ("zz12R", "zz22R") else 0.0)
+            v = b[k] + (N2 * x[12] if grouped and k in ("zz12R", "zz22R") else 0.0)
             out.append((v - target[k]))
         return np.array(out) / scale
 
     xs = np.abs(x0)
     bounds = [(1e-6 / xs[j], None) for j in range(4)] + [(0.0, a / xs[4 + j]) for j, a in enumerate(lengths)] \
         + [(1e-18 / xs[8 + j], None) for j in range(4)] + [(0.0, None)]
+    if not grouped:  # the rotor measured apart: held at its value (y = x / xs = 1)
+        xs[12] = max(float(fixed), 1e-12)
+        bounds[12] = (1.0, 1.0)
 
     def objective(y):
         return float(np.sum((y - 1.0) ** 2))
@@ -93,7 +98,8 @@ def to_description(result: Identified, robot) -> tuple[Parameters, dict]:
         for field in ("mass", "com", "inertia"):
             sources[f"links.{k}.{field}"] = how
     sources["rig.rotor_inertia"] = (how + " (the rotor inertia is grouped with zz12R and zz22R: this split takes the "
-                                    "links' share from the nominal description)")
+                                    "links' share from the nominal description)") if grouped else \
+        f"fivebar identify: {result.settings['rotor_from']}"
     sources["rig.viscous"] = sources["rig.coulomb"] = "fivebar identify: identified (weighted bounded least squares)"
     sources["rig.stiction"] = "the nominal description's breakaway (not identified), at least the identified Coulomb"
     return p, sources
@@ -153,6 +159,13 @@ def result_json(result: Identified, robot, log_path, description: Parameters | N
                  "interval_95": [float(v - 1.96 * s), float(v + 1.96 * s)]}
         if base in info:
             entry["expression"] = info[base].in_description + (" + gear_ratio**2*rotor_inertia" if n.endswith("+rotor") else "")
+        if n.endswith("+rotor"):
+            joint = "1" if base == "zz12R" else "2"
+            entry["grouped"] = {"of": [base, "gear_ratio**2*rotor_inertia"],
+                                "why": f"both multiply q''_{joint} alone (one column of the regressor): the data "
+                                       "determine their sum, whatever the excitation",
+                                "separate_by": "fixing either share from elsewhere -- the rotor from a run with the "
+                                               "links detached, or the link from its drawing"}
         quantities[n] = entry
     out = {"log": str(log_path), "model": robot.model, "condition_number": result.condition_number,
            "residual_rms_nm": result.residual_rms.tolist(), "holdout_rms_nm": result.holdout_rms.tolist(),
@@ -226,7 +239,10 @@ def write_outputs(result: Identified, robot, out, log_path) -> dict:
         failure = None
     data = result_json(result, robot, log_path, p)
     if p is not None:
-        text = description_toml(p, sources, robot.parameters, note=f"from {Path(log_path).name}")
+        text = description_toml(p, sources, robot.parameters,
+                                note=f"from {Path(log_path).name}. The rotor inertia is not identified apart from "
+                                     "zz12R and zz22R (one column each): this split keeps the links' share closest "
+                                     "to the nominal description (an assumption, not a measurement)")
         (out / "identified.toml").write_text(text, encoding="utf-8")
     else:
         data["description_failure"] = failure
