@@ -113,7 +113,7 @@ first-run:
 # Issue 21's figures against their alternatives in one process (bench/perf.py) into the committed
 # record bench/perf.json, and README's table rendered from it (check-perf-doc: CI's comparison).
 perf-record: $(STAMP)
-	nice -n 10 $(VPY) bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_peers perf_fma perf_cold_start --out bench/perf.json
+	nice -n 10 $(VPY) bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_single_run perf_peers perf_fma perf_cold_start --out bench/perf.json
 	$(VPY) bench/perf_table.py
 
 perf-doc: $(STAMP)

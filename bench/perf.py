@@ -3,7 +3,7 @@ threads, and the cold start with and without the install-time build -- each agai
 alternative in the same process (or the same run), so that the record holds ratios that mean
 something on a loaded machine; the load average is recorded beside every figure.
 
-    python bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_peers perf_fma perf_cold_start --out bench/perf.json
+    python bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_single_run perf_peers perf_fma perf_cold_start --out bench/perf.json
 """
 from __future__ import annotations
 
@@ -134,6 +134,33 @@ def rig_threads() -> dict:
     return res
 
 
+def single_run() -> dict:
+    """Real-time factor of ONE thesis loop (3 s, PID 1 kHz, RK4 0.1 ms on the emulated rig) with
+    friction and without (the latency-bound case: one state, no lanes to fill), best of 5."""
+    from fivebar.runtime.control import PID
+    from fivebar.runtime.experiment import run_on_rig
+    from fivebar.runtime.rig import Rig
+    from fivebar.runtime.tuning import TABLE13_GAINS
+    robot = Robot.default(backend="c")
+    res = {"duration_s": 3.0, "substep_ms": 0.1, "load_before": _load()}
+    runs = {}
+    for label, kw in (("friction", {}), ("frictionless", {"coulomb": 0.0, "stiction": 0.0})):
+        def run(kw=kw):
+            run_on_rig(Rig(robot, substeps=10, **kw), PID(*(np.asarray(g, float) for g in TABLE13_GAINS), dt=1e-3),
+                       np.radians([120.0, 60.0]), 3.0)
+        runs[label] = run
+    times = {label: [] for label in runs}
+    for _ in range(3):  # interleaved, so both see the same load
+        for label, run in runs.items():
+            times[label].append(_best_of(run, 3))
+    for label in runs:
+        res[f"{label}_real_time_factor"] = round(3.0 / min(times[label]), 1)
+    res["load_after"] = _load()
+    res["targets_real_time_factor"] = {"friction": 1000, "frictionless": 300}
+    res["ok"] = res["friction_real_time_factor"] >= 1000 and res["frictionless_real_time_factor"] >= 300
+    return res
+
+
 _FIRST_USE = ("import time; t = time.perf_counter(); from fivebar.runtime import Robot; "
               "r = Robot.default(backend='c'); r.forward_dynamics([2.0, 1.0], [0.0, 0.0], [0.0, 0.0]); "
               "print(time.perf_counter() - t)")
@@ -170,15 +197,16 @@ def cold_start() -> dict:
 
 
 def fma() -> dict:
-    """The batch kernel built with FMA contraction (FIVEBAR_FMA=1) against the default build,
-    both libraries loaded in this process, interleaved: ns/state, and how far the results move."""
+    """The batch kernel of the default build (FMA contraction) against the unfused build
+    (FIVEBAR_FMA=0), both libraries loaded in this process, interleaved: ns/state, and how far
+    the results move."""
     import ctypes
 
     from fivebar.runtime import backend as bk
     n = 100_000
     robot, q, qd, tau = _states(n, seed=3)
     libs = {}
-    for label, flag in (("default", None), ("fma", "1")):
+    for label, flag in (("unfused", "0"), ("fma", None)):
         if flag:
             os.environ["FIVEBAR_FMA"] = flag
         try:
@@ -186,7 +214,7 @@ def fma() -> dict:
         finally:
             os.environ.pop("FIVEBAR_FMA", None)
     res = {"states": n, "load_before": _load()}
-    outs, times = {}, {"default": [], "fma": []}
+    outs, times = {}, {"unfused": [], "fma": []}
     for label, lib in libs.items():
         fn = getattr(lib, f"fivebar_{robot.model}_forward_dynamics_lanes")
         fn.restype = ctypes.c_long
@@ -200,10 +228,10 @@ def fma() -> dict:
                               out.ctypes.data, st.ctypes.data)
             times[label].append(_best_of(call, 3))
             outs[label] = out
-    d = np.abs(outs["fma"] - outs["default"])
-    res.update(default_ns=round(min(times["default"]) / n * 1e9, 1), fma_ns=round(min(times["fma"]) / n * 1e9, 1),
+    d = np.abs(outs["fma"] - outs["unfused"])
+    res.update(unfused_ns=round(min(times["unfused"]) / n * 1e9, 1), fma_ns=round(min(times["fma"]) / n * 1e9, 1),
                max_abs_difference_rad_s2=float(f"{d.max():.3g}"),
-               max_relative_difference=float(f"{(d / np.maximum(np.abs(outs['default']), 1e-300)).max():.3g}"),
-               bit_equal_fraction=round(float((outs["fma"] == outs["default"]).mean()), 3), load_after=_load())
-    res["fma_speedup"] = round(res["default_ns"] / res["fma_ns"], 2)
+               max_relative_difference=float(f"{(d / np.maximum(np.abs(outs['unfused']), 1e-300)).max():.3g}"),
+               bit_equal_fraction=round(float((outs["fma"] == outs["unfused"]).mean()), 3), load_after=_load())
+    res["fma_speedup"] = round(res["unfused_ns"] / res["fma_ns"], 2)
     return res

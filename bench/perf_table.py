@@ -52,6 +52,11 @@ def render(record: dict) -> str:
                         f"{g[f'{label}_default_threads_per_run_rtf']}× real time | 1 thread "
                         f"{g[f'{label}_1_thread_per_run_rtf']}× | {g[f'{label}_thread_speedup']}× | "
                         f"{g['targets_per_run_rtf'][label]}× | {_load(g)} |")
+    r1 = res.get("perf_single_run")
+    if r1:
+        for label in ("friction", "frictionless"):
+            rows.append(f"| one thesis loop ({label}), 3 s at 0.1 ms substeps | {r1[f'{label}_real_time_factor']}× "
+                        f"real time | | | {r1['targets_real_time_factor'][label]}× | {_load(r1)} |")
     peers = res.get("perf_peers") or {}
     for name, label, note in (("pinocchio", "Pinocchio `constraintDynamics`", "rounding"),
                               ("mujoco", "MuJoCo `mj_forward` (equality `connect`)", "its soft constraint")):
@@ -64,8 +69,8 @@ def render(record: dict) -> str:
                     f"{r[f'{name}_over_batch']}× | | {peers.get('load_average_at_start')} |")
     f = res.get("perf_fma")
     if f:
-        rows.append(f"| the batch kernel built with FMA contraction (`FIVEBAR_FMA=1`) | {f['fma_ns']} ns/state | default "
-                    f"build {f['default_ns']} ns/state | {f['fma_speedup']}× | | {_load(f)} |")
+        rows.append(f"| the batch kernel, default build (FMA contraction) | {f['fma_ns']} ns/state | unfused "
+                    f"(`FIVEBAR_FMA=0`) {f['unfused_ns']} ns/state | {f['fma_speedup']}× | | {_load(f)} |")
     if c:
         rows.append(f"| first use in a fresh interpreter, built at install | {c['first_use_prebuilt_s']} s | compiling "
                     f"into an empty cache {c['first_use_compiling_s']} s | {c['prebuilt_speedup']}× | | {_load(c)} |")
@@ -73,7 +78,7 @@ def render(record: dict) -> str:
                     f"{c['install_time_build_one_variant_s']} s | | | {_load(c)} |")
     notes = []
     if f:
-        notes.append(f"With `FIVEBAR_FMA=1` the accelerations move by at most {f['max_abs_difference_rad_s2']:g} rad/s² "
+        notes.append(f"Against the unfused build (`FIVEBAR_FMA=0`) the accelerations of the batch kernel move by at most {f['max_abs_difference_rad_s2']:g} rad/s² "
                      f"({f['max_relative_difference']:g} relative, at accelerations near zero); "
                      f"{100 * f['bit_equal_fraction']:.0f} % of them keep every bit.")
     head = (f"Measured by `make perf-record` on {cores} cores shared with other sessions (the load average "

@@ -327,6 +327,13 @@ def perf_rig_threads():
 
 
 @benchmark
+def perf_single_run():
+    """One thesis loop on the emulated rig, with friction and without: real-time factor (bench/perf.py) [>= 1000x, 300x]."""
+    from perf import single_run as measure
+    return measure()
+
+
+@benchmark
 def perf_peers():
     """Pinocchio's and MuJoCo's five-bar beside fivebar, same process: agreement, then us per state
     (bench/pinocchio_peer.py, bench/mujoco_peer.py; pip install pin mujoco)."""
@@ -346,7 +353,7 @@ def perf_peers():
 
 @benchmark
 def perf_fma():
-    """The batch kernel with FMA contraction (FIVEBAR_FMA=1) against the default build, one process (bench/perf.py)."""
+    """The batch kernel of the default build (FMA contraction) against the unfused one (FIVEBAR_FMA=0), one process (bench/perf.py)."""
     from perf import fma as measure
     return measure()
 

@@ -46,16 +46,28 @@ _SCALAR_FLAGS = ("-std=c99", "-O2", "-fno-tree-vectorize", "-DFIVEBAR_LANES=1", 
                  "-Werror", "-pedantic")
 
 
-#: FIVEBAR_FMA=1 adds this: fused multiply-adds where the compiler sees a*b+c (-std=c99 alone
-#: keeps contraction off). Shorter dependency chains, results no longer bit-equal to the
-#: unfused build (README, Performance: by how much).
+#: Fused multiply-adds wherever the compiler sees a*b+c (-std=c99 alone keeps contraction
+#: off): on by default in the -march=native build, so a CPU with FMA (x86-64 since Haswell /
+#: Zen, every AArch64) uses it and one without gets the plain build (the flag is then a no-op).
+#: Shorter dependency chains and fewer instructions; results are no longer bit-equal to the
+#: unfused build (by at most a few ulp of the largest term: README, Performance).
+#: FIVEBAR_FMA=0 builds without contraction (bit-equal to the unfused build); with
+#: FIVEBAR_SCALAR_BUILD=1 contraction is off unless FIVEBAR_FMA=1.
 _FMA_FLAGS = ("-ffp-contract=fast",)
+
+#: The default build (also the one prebuilt at install, runtime/prebuilt.py).
+DEFAULT_FLAGS = _C_FLAGS + _FMA_FLAGS
 
 
 def build_flags() -> tuple:
-    """The compiler flags of this process's builds (part of the cache key)."""
-    flags = _SCALAR_FLAGS if os.environ.get("FIVEBAR_SCALAR_BUILD") == "1" else _C_FLAGS
-    return flags + _FMA_FLAGS if os.environ.get("FIVEBAR_FMA") == "1" else flags
+    """The compiler flags of this process's builds (part of the cache key): DEFAULT_FLAGS;
+    FIVEBAR_FMA=0 without contraction; FIVEBAR_SCALAR_BUILD=1 the scalar fallback."""
+    fma = os.environ.get("FIVEBAR_FMA", "")
+    if fma not in ("", "0", "1"):
+        raise InputError(f"FIVEBAR_FMA must be 0 (no fused multiply-add) or 1 (the default), got {fma!r}")
+    if os.environ.get("FIVEBAR_SCALAR_BUILD") == "1":
+        return _SCALAR_FLAGS + _FMA_FLAGS if fma == "1" else _SCALAR_FLAGS
+    return _C_FLAGS if fma == "0" else DEFAULT_FLAGS
 
 
 def _cpu_identity() -> str:

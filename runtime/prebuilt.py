@@ -47,7 +47,7 @@ def build_all(dest: Path, models=None) -> dict:
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     compiler = bk.find_compiler()
-    flags = bk._C_FLAGS
+    flags = bk.DEFAULT_FLAGS
     artefacts, seconds = [], {}
     found = sorted(p.name[: -len("_loop.c")] for p in bk.library_sources("physical")[0].parent.glob("*_loop.c")
                     if not p.name.endswith("_fullcoord_loop.c"))

@@ -51,7 +51,7 @@ def _states(value, size: int, name: str, what: str, finite: bool = True) -> np.n
     kernels, which report it as status 4)."""
     arr = validation.real_array(value, name, what, size, finite=False)
     if not finite:
-        if name in _ANGLE_INPUTS and arr.size and np.abs(arr).max() > ANGLE_HINT_LIMIT:
+        if name in _ANGLE_INPUTS and _beyond_hint(arr):
             _angle_hint(arr, name)
         return arr
     finite = np.isfinite(arr)
@@ -59,9 +59,16 @@ def _states(value, size: int, name: str, what: str, finite: bool = True) -> np.n
         bad = tuple(int(i) for i in np.argwhere(~finite)[0])
         raise NonFiniteError(arr[bad[:-1]], bad[:-1], int(np.count_nonzero(~finite.all(axis=-1))),
                              f"{name} must be finite ({what}); got {arr[bad]} at index {bad}")
-    if name in _ANGLE_INPUTS and arr.size and np.abs(arr).max() > ANGLE_HINT_LIMIT:
+    if name in _ANGLE_INPUTS and _beyond_hint(arr):
         _angle_hint(arr, name)
     return arr
+
+
+def _beyond_hint(arr: np.ndarray) -> bool:
+    """Any |angle| > ANGLE_HINT_LIMIT (NaN: no). Two reductions, no temporary: on a batch of
+    10^5 states np.abs(arr).max() was 2.7 ns/state on the calling thread, a third of the
+    threaded kernel's time (Amdahl)."""
+    return bool(arr.size) and (arr.max() > ANGLE_HINT_LIMIT or arr.min() < -ANGLE_HINT_LIMIT)
 
 
 def _angle_hint(arr: np.ndarray, name: str) -> None:

@@ -15,8 +15,9 @@ path, which raises the typed error, so this path never decides what an error is.
 The extension is compiled once into the compile cache next to the C library, keyed by the
 model sources, this template, the compiler, the flags, the interpreter's ABI and NumPy's
 version, with the same sidecar/SHA-256 check as the library (or found prebuilt in the
-installed package, built by :mod:`fivebar.runtime.prebuilt`). Flags keep ``-std=c99`` (no FMA
-contraction), so results are bit-identical to the batch kernels (tests/test_single_call.py).
+installed package, built by :mod:`fivebar.runtime.prebuilt`). Its flags are the library's
+(FMA contraction included, or not with FIVEBAR_FMA=0), so results are bit-identical to the
+library's scalar functions (tests/test_single_call.py).
 """
 from __future__ import annotations
 
