@@ -17,7 +17,7 @@ sidecars; the cache stays for other flags and as the fallback). Without a compil
 a build requirement for it (``setup_requires``: pip installs it into the isolated build env).
 
 The wheel carries those binaries (a C library per variant, a CPython extension for this
-interpreter's ABI), so it is not pure: :class:`PlatformWheel` tags it for the interpreter and
+interpreter's ABI), so it is not pure: :class:`BinaryDistribution` tags it for the interpreter and
 platform that built it (e.g. ``cp311-cp311-linux_x86_64``), never ``py3-none-any``. The
 libraries are built for the building CPU (``-march=native``); on another CPU their build key
 does not match and the compile cache serves, as for any other flags.
@@ -29,16 +29,8 @@ import sys
 import time
 from pathlib import Path
 
-from setuptools import find_namespace_packages, setup
+from setuptools import Distribution, find_namespace_packages, setup
 from setuptools.command.build_py import build_py
-
-try:  # setuptools >= 70.1 carries bdist_wheel; before, the wheel package did
-    from setuptools.command.bdist_wheel import bdist_wheel
-except ImportError:
-    try:
-        from wheel.bdist_wheel import bdist_wheel
-    except ImportError:  # neither: no wheel can be built here (pip's build env has both)
-        bdist_wheel = None
 
 ROOT = Path(__file__).resolve().parent
 
@@ -86,18 +78,17 @@ class BuildWithPrebuiltC(build_py):
             print(f"fivebar: C backend prebuilt in {time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
 
 
+class BinaryDistribution(Distribution):
+    """The distribution carries binaries (built in build_py, not as ext_modules): saying so
+    makes the wheel non-pure, installed into platlib and tagged for this interpreter, ABI and
+    platform (e.g. cp311-cp311-linux_x86_64) instead of py3-none-any."""
+
+    def has_ext_modules(self):
+        return True
+
+
 CMDCLASS = {"build_py": BuildWithPrebuiltC}
-
-if bdist_wheel is not None:
-    class PlatformWheel(bdist_wheel):
-        """bdist_wheel for a wheel with binaries: tagged with this interpreter, ABI and platform."""
-
-        def finalize_options(self):
-            super().finalize_options()
-            self.root_is_pure = False
-
-    CMDCLASS["bdist_wheel"] = PlatformWheel
 
 if __name__ == "__main__":
     setup(packages=discover_packages(), package_dir=dict(PACKAGE_ROOTS), setup_requires=["numpy>=1.26"],
-          cmdclass=CMDCLASS)
+          cmdclass=CMDCLASS, distclass=BinaryDistribution)

@@ -92,9 +92,42 @@ def batch() -> dict:
     res["identical_across_threads"] = outs["1"].tobytes() == outs["default"].tobytes()
     res["robot_overhead_over_kernel"] = round(res["robot_1_thread_ns"] / res["kernel_call_1_thread_ns"], 3)
     res["thread_speedup"] = round(res["robot_1_thread_ns"] / res["robot_default_threads_ns"], 2)
+    res["machine_two_thread_capacity"] = _two_thread_capacity(robot, q, qd, tau)
     res["target_ns"] = 12
     res["ok"] = res["robot_default_threads_ns"] <= 12 and res["identical_across_threads"]
     return res
+
+
+def _two_thread_capacity(robot, q, qd, tau) -> float:
+    """What the machine gives two threads at this moment: the bare lanes kernel over the whole
+    batch on one thread, against the same work twice over on two threads at once (no split,
+    no pool, no Python between them), as 2 t1 / t2 -- 2.0 on two free cores, ~1.0 when the
+    other core is taken. thread_speedup is to be read against it."""
+    import ctypes
+    import threading
+    n = len(q)
+    cfn = getattr(robot._backend._lib, f"fivebar_{robot.model}_forward_dynamics_lanes")
+    cfn.restype = ctypes.c_long
+    cfn.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * 4 + [ctypes.c_double] * 2 + [ctypes.c_void_p] * 2
+    a, tol = robot._reduced_scalars()
+    bufs = [(np.empty((n, 2)), np.empty(n, dtype=np.intc)) for _ in range(2)]
+
+    def work(k):
+        out, st = bufs[k]
+        cfn(n, q.ctypes.data, qd.ctypes.data, tau.ctypes.data, robot._p.ctypes.data, a, tol, out.ctypes.data,
+            st.ctypes.data)
+
+    def two():
+        t = threading.Thread(target=work, args=(1,))
+        t.start()
+        work(0)
+        t.join()
+
+    one_t, two_t = [], []
+    for _ in range(3):
+        one_t.append(_best_of(lambda: work(0), 5))
+        two_t.append(_best_of(two, 5))
+    return round(2 * min(one_t) / min(two_t), 2)
 
 
 def rig_threads() -> dict:
@@ -234,4 +267,12 @@ def fma() -> dict:
                max_relative_difference=float(f"{(d / np.maximum(np.abs(outs['unfused']), 1e-300)).max():.3g}"),
                bit_equal_fraction=round(float((outs["fma"] == outs["unfused"]).mean()), 3), load_after=_load())
     res["fma_speedup"] = round(res["unfused_ns"] / res["fma_ns"], 2)
+    # Lanes (batches) against the scalar function (single calls) of the default build, on the
+    # first 2000 states: one call each through the C entry point.
+    lanes = robot.forward_dynamics(q[:2000], qd[:2000], tau[:2000])
+    scalar = np.array([robot.forward_dynamics(a, b, c) for a, b, c in zip(q[:2000], qd[:2000], tau[:2000])])
+    d = np.abs(lanes - scalar)
+    res["lanes_vs_scalar_max_abs_difference_rad_s2"] = float(f"{d.max():.3g}")
+    res["lanes_vs_scalar_bit_equal_fraction"] = round(float((lanes == scalar).mean()), 3)
+    res["max_abs_acceleration_rad_s2"] = float(f"{np.abs(outs['unfused']).max():.4g}")
     return res

@@ -45,6 +45,9 @@ def render(record: dict) -> str:
         rows.append(f"| the same, {b['threads_default']} threads (bit-identical: {yes[b['identical_across_threads']]}) | "
                     f"{b['robot_default_threads_ns']} ns/state | 1 thread | {b['thread_speedup']}× | "
                     f"{b['target_ns']} ns/state | {_load(b)} |")
+        if "machine_two_thread_capacity" in b:
+            rows.append(f"| what the machine gave two threads then (the kernel, the same work twice at once) | "
+                        f"{b['machine_two_thread_capacity']}× | 2.0× on two free cores | | | {_load(b)} |")
     if g:
         for label in ("friction", "frictionless"):
             rows.append(f"| batch of {g['runs']} thesis loops ({label}), per run, {g['threads_default']} threads "
@@ -80,7 +83,13 @@ def render(record: dict) -> str:
     if f:
         notes.append(f"Against the unfused build (`FIVEBAR_FMA=0`) the accelerations of the batch kernel move by at most {f['max_abs_difference_rad_s2']:g} rad/s² "
                      f"({f['max_relative_difference']:g} relative, at accelerations near zero); "
-                     f"{100 * f['bit_equal_fraction']:.0f} % of them keep every bit.")
+                     f"{100 * f['bit_equal_fraction']:.0f} % of them keep every bit"
+                     + (f" (accelerations up to {f['max_abs_acceleration_rad_s2']:g} rad/s²)" if "max_abs_acceleration_rad_s2" in f else "")
+                     + ".")
+        if "lanes_vs_scalar_max_abs_difference_rad_s2" in f:
+            notes.append(f"Batches (the lanes kernels) against single calls (the scalar functions), both of the "
+                         f"default build: at most {f['lanes_vs_scalar_max_abs_difference_rad_s2']:g} rad/s² apart; "
+                         f"{100 * f['lanes_vs_scalar_bit_equal_fraction']:.0f} % bit-equal.")
     head = (f"Measured by `make perf-record` on {cores} cores shared with other sessions (the load average "
             "before–after each figure in the last column; wall-clock figures move with it, the ratios much less).")
     return "\n".join([BEGIN, head, "", *rows, *([""] + notes if notes else []), END])
