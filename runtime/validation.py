@@ -215,6 +215,14 @@ def available_memory() -> int:
         return 4 * 2**30
 
 
+def _free_bytes() -> int:
+    """Free memory now (free pages, a lower bound of MemAvailable; 0 when it cannot be read)."""
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return 0
+
+
 def log_rows(steps, log_every: int = 1) -> float:
     """Rows of a log that keeps every ``log_every``-th of ``steps`` steps, the first and the last
     (a float: ``steps`` may be far beyond what a list could count)."""
@@ -245,7 +253,10 @@ def check_run_size(caller: str, rows, batch: tuple, arrays: int, advice: str, ar
         raise RunTooLargeError(argument, math.inf, available_memory(),
                                f"{caller}: {rows:.4g} samples is beyond what a run can take "
                                f"(at most {MAX_STEPS:.4g} steps); {advice}")
-    need, have = run_bytes(rows, batch, arrays), available_memory()
+    need = run_bytes(rows, batch, arrays)
+    if MEMORY_BUDGET is None and need <= _free_bytes():
+        return  # free pages alone hold it (free <= MemAvailable): no read of /proc/meminfo (~0.1 ms a run)
+    have = available_memory()
     if need > have:
         runs = math.prod(batch) if batch else 1
         max_rows = int(have // run_bytes(1, batch, arrays))
