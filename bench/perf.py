@@ -162,8 +162,8 @@ def rig_threads() -> dict:
         res[f"{label}_thread_speedup"] = round(min(times["1"]) / min(times["default"]), 2)
     res["load_after"] = _load()
     res["targets_per_run_rtf"] = {"friction": 2000, "frictionless": 600}
-    res["ok"] = (res["friction_default_threads_per_run_rtf"] >= 2000
-                 and res["frictionless_default_threads_per_run_rtf"] >= 600)
+    res["targets_met"] = {k: res[f"{k}_default_threads_per_run_rtf"] >= v for k, v in res["targets_per_run_rtf"].items()}
+    res["ok"] = all(res["targets_met"].values())
     return res
 
 
@@ -190,7 +190,8 @@ def single_run() -> dict:
         res[f"{label}_real_time_factor"] = round(3.0 / min(times[label]), 1)
     res["load_after"] = _load()
     res["targets_real_time_factor"] = {"friction": 1000, "frictionless": 300}
-    res["ok"] = res["friction_real_time_factor"] >= 1000 and res["frictionless_real_time_factor"] >= 300
+    res["targets_met"] = {k: res[f"{k}_real_time_factor"] >= v for k, v in res["targets_real_time_factor"].items()}
+    res["ok"] = all(res["targets_met"].values())
     return res
 
 

@@ -25,6 +25,11 @@ def _load(r: dict) -> str:
     return f"{r.get('load_before')}–{r.get('load_after')}"
 
 
+def _met(target: str, ok) -> str:
+    """A target cell: the target, then whether this record meets it."""
+    return target if ok is None else f"{target} ({'met' if ok else 'missed'})"
+
+
 def render(record: dict) -> str:
     """The markdown block (markers included) for ``record`` (bench/perf.json's contents)."""
     res = record["results"]
@@ -35,7 +40,7 @@ def render(record: dict) -> str:
             "|---|---:|---:|---:|---:|---:|"]
     if s:
         rows.append(f"| one `forward_dynamics` call, C entry point | {s['entry_point_us']} µs | cffi path "
-                    f"{s['cffi_path_us']} µs | {s['speedup_over_cffi']}× | {s['target_us']} µs | {_load(s)} |")
+                    f"{s['cffi_path_us']} µs | {s['speedup_over_cffi']}× | {_met(str(s['target_us']) + ' µs', s.get('ok'))} | {_load(s)} |")
         rows.append(f"| the same, against an empty Python call of 3 arguments | {s['entry_point_us']} µs | "
                     f"{s['empty_python_call_us']} µs | {s['entry_point_over_empty_call']}× | | {_load(s)} |")
     if b:
@@ -44,7 +49,7 @@ def render(record: dict) -> str:
                     f"{b['robot_overhead_over_kernel']}× | | {_load(b)} |")
         rows.append(f"| the same, {b['threads_default']} threads (bit-identical: {yes[b['identical_across_threads']]}) | "
                     f"{b['robot_default_threads_ns']} ns/state | 1 thread | {b['thread_speedup']}× | "
-                    f"{b['target_ns']} ns/state | {_load(b)} |")
+                    f"{_met(str(b['target_ns']) + ' ns/state', b.get('ok'))} | {_load(b)} |")
         if "machine_two_thread_capacity" in b:
             rows.append(f"| what the machine gave two threads then (the kernel, the same work twice at once) | "
                         f"{b['machine_two_thread_capacity']}× | 2.0× on two free cores | | | {_load(b)} |")
@@ -54,12 +59,13 @@ def render(record: dict) -> str:
                         f"(bit-identical: {yes[g[f'{label}_identical_across_threads']]}) | "
                         f"{g[f'{label}_default_threads_per_run_rtf']}× real time | 1 thread "
                         f"{g[f'{label}_1_thread_per_run_rtf']}× | {g[f'{label}_thread_speedup']}× | "
-                        f"{g['targets_per_run_rtf'][label]}× | {_load(g)} |")
+                        f"{_met(str(g['targets_per_run_rtf'][label]) + '×', g.get('targets_met', {}).get(label))} | {_load(g)} |")
     r1 = res.get("perf_single_run")
     if r1:
         for label in ("friction", "frictionless"):
             rows.append(f"| one thesis loop ({label}), 3 s at 0.1 ms substeps | {r1[f'{label}_real_time_factor']}× "
-                        f"real time | | | {r1['targets_real_time_factor'][label]}× | {_load(r1)} |")
+                        f"real time | | | {_met(str(r1['targets_real_time_factor'][label]) + '×', r1['targets_met'][label])} | "
+                        f"{_load(r1)} |")
     peers = res.get("perf_peers") or {}
     for name, label, note in (("pinocchio", "Pinocchio `constraintDynamics`", "rounding"),
                               ("mujoco", "MuJoCo `mj_forward` (equality `connect`)", "its soft constraint")):
@@ -76,7 +82,8 @@ def render(record: dict) -> str:
                     f"(`FIVEBAR_FMA=0`) {f['unfused_ns']} ns/state | {f['fma_speedup']}× | | {_load(f)} |")
     if c:
         rows.append(f"| first use in a fresh interpreter, built at install | {c['first_use_prebuilt_s']} s | compiling "
-                    f"into an empty cache {c['first_use_compiling_s']} s | {c['prebuilt_speedup']}× | | {_load(c)} |")
+                    f"into an empty cache {c['first_use_compiling_s']} s | {c['prebuilt_speedup']}× | "
+                    f"{_met('no compile at first use', c.get('ok'))} | {_load(c)} |")
         rows.append(f"| later uses (the cache filled) | {c['warm_cache_s']} s | the install-time build, one variant "
                     f"{c['install_time_build_one_variant_s']} s | | | {_load(c)} |")
     notes = []

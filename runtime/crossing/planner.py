@@ -383,15 +383,18 @@ def singular_configuration(robot, qt_near) -> np.ndarray:
     opposed = np.cos(q[1] + q[3] - q[0] - q[2]) < 0
     target = P.a13 + P.a23 if opposed else abs(P.a13 - P.a23)
     e1 = np.array([P.a11 + P.a12 * np.cos(q[0]), P.a12 * np.sin(q[0])])
-    psi21 = q[1]
+    psi21, prev = q[1], np.inf
     for _ in range(50):
         e2 = np.array([P.a21 + P.a22 * np.cos(psi21), P.a22 * np.sin(psi21)])
         d = e2 - e1
         dist = np.linalg.norm(d)
         step = (dist - target) / (d @ (P.a22 * np.array([-np.sin(psi21), np.cos(psi21)])) / dist)
         psi21 -= step
-        if abs(step) < 1e-15:
+        # Converged, or at the rounding floor of dist (the step no longer shrinks: it can
+        # alternate +-1.2e-15 rad for ever, e.g. from the FMA build's qt_near).
+        if abs(step) < 1e-15 or (abs(step) < 1e-12 and abs(step) >= abs(prev)):
             break
+        prev = step
     else:
         raise CrossingPlanError("no parallel singularity found near qt_near with its psi11")
     e2 = np.array([P.a21 + P.a22 * np.cos(psi21), P.a22 * np.sin(psi21)])
