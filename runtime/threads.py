@@ -7,10 +7,13 @@ by the same lane code in the same lane position whatever the thread count: the r
 identical, bit for bit, for 1, 2 or 16 threads (tests/test_threads.py).
 
 The count: ``FIVEBAR_THREADS`` (an integer >= 1) pins it; else the cores this process may
-run on. Batches below ``min_per_thread`` items per thread run on the calling thread.
+run on. Batches below ``min_per_thread`` items per thread run on the calling thread; above,
+the batch is cut into about four lane-aligned chunks per thread, handed out as threads come
+free (a thread held back by another process then delays one chunk, not half the batch).
 """
 from __future__ import annotations
 
+import itertools
 import os
 from concurrent.futures import ThreadPoolExecutor
 
@@ -54,15 +57,34 @@ def lane_groups(count: int, threads: int, min_per_thread: int) -> list[tuple[int
     return [(s, min(s + per, count)) for s in range(0, count, per)]
 
 
-def run_groups(fn, count: int, threads=None, min_per_thread: int = 4096) -> list:
-    """``[fn(start, stop) for each group]``, the groups on the pool (the first on this thread)."""
-    groups = lane_groups(count, thread_count(threads), min_per_thread)
-    if len(groups) == 1:
+def run_groups(fn, count: int, threads=None, min_per_thread: int = 4096, chunks_per_thread: int = 4) -> list:
+    """``[fn(start, stop) for each chunk]``, in chunk order: lane-aligned chunks (about
+    ``chunks_per_thread`` per thread) taken in turn by the pool's threads and this one.
+
+    More chunks than threads, handed out as threads come free, so that a thread the machine
+    holds back (another process on its core) delays only its current chunk: with one group
+    per thread a descheduled thread made the whole batch wait for its half (two threads then
+    ran slower than one). Which thread computes a chunk does not change its bits."""
+    n = len(lane_groups(count, thread_count(threads), min_per_thread))
+    if n == 1:
         return [fn(0, count)]
-    n = len(groups)
+    chunks = lane_groups(count, n * chunks_per_thread, max(LANE_ALIGN, min_per_thread // chunks_per_thread))
     pool = _pools.get(n)
     if pool is None:
         pool = _pools[n] = ThreadPoolExecutor(max_workers=n - 1, thread_name_prefix="fivebar")
-    futures = [pool.submit(fn, s, e) for s, e in groups[1:]]
-    first = fn(*groups[0])
-    return [first] + [f.result() for f in futures]
+    results = [None] * len(chunks)
+    taken = itertools.count()  # next() on it is atomic under the GIL: each chunk goes to one thread
+
+    def drain():
+        for k in iter(taken.__next__, None):
+            if k >= len(chunks):
+                return
+            results[k] = fn(*chunks[k])
+
+    futures = [pool.submit(drain) for _ in range(n - 1)]
+    try:
+        drain()
+    finally:
+        for f in futures:
+            f.result()  # (re-raises a worker's exception)
+    return results

@@ -90,3 +90,31 @@ def test_a_forked_child_gets_its_own_pool(robot, rng, monkeypatch):
     os.kill(pid, 9)
     os.waitpid(pid, 0)
     pytest.fail("the forked child's threaded batch hung on the parent's pool")
+
+
+def test_run_groups_hands_out_lane_aligned_chunks_once_each_in_order(monkeypatch):
+    """More chunks than threads, each computed once, results in chunk order; a worker's
+    exception reaches the caller."""
+    import threading
+    from fivebar.runtime.threads import run_groups
+    monkeypatch.setenv("FIVEBAR_THREADS", "2")
+    seen, who = [], set()
+
+    def fn(s, e):
+        seen.append((s, e))
+        who.add(threading.get_ident())
+        return s
+
+    out = run_groups(fn, 100_001, min_per_thread=4096)
+    chunks = sorted(seen)
+    assert len(chunks) > 2 and out == [s for s, _ in chunks]  # in order, once each
+    assert chunks[0][0] == 0 and chunks[-1][1] == 100_001
+    assert all(a[1] == b[0] and b[0] % LANE_ALIGN == 0 for a, b in zip(chunks, chunks[1:]))
+
+    def fails(s, e):
+        if s > 0:
+            raise ValueError(f"chunk at {s}")
+        return s
+
+    with pytest.raises(ValueError, match="chunk at"):
+        run_groups(fails, 100_001, min_per_thread=4096)
