@@ -426,7 +426,9 @@ class CBackend:
         is_param = [n == "p" for n, _ in arrays]
         out_size = int(np.prod(out_shape))
 
-        def call(*args):
+        def call(*args, beyond=None):
+            """``(out, status)``; with ``beyond=L`` ``(out, status, any |first input| > L)``, that
+            test made per group on the threads (Robot's degrees hint, off the calling thread)."""
             if len(args) != n_arrays + len(scalars):
                 raise TypeError(f"{name} takes {n_arrays + len(scalars)} arguments, got {len(args)}")
             arrs = [np.asarray(a, dtype=np.float64) for a in args[:n_arrays]]
@@ -447,16 +449,23 @@ class CBackend:
             status = np.empty(shape, dtype=np.intc)
             o_addr, s_addr = out.ctypes.data, status.ctypes.data
             scal = args[n_arrays:]
+            first = arrs[0].reshape(-1)
+
+            def over(start, stop):  # NaN compares false: not beyond
+                part = first[start * sizes[0]:stop * sizes[0]]
+                return bool(part.size) and bool(part.max() > beyond or part.min() < -beyond)
+
             if count < THREADED_MIN_STATES:
                 cfn(count, *addrs, *scal, o_addr, s_addr)
-                return out, status
+                return (out, status) if beyond is None else (out, status, over(0, count))
 
             def group(start, stop):  # a lane-aligned slice of the batch (ctypes releases the GIL)
                 cfn(stop - start, *(a if p else a + 8 * start * n for a, p, n in zip(addrs, is_param, sizes)), *scal,
                     o_addr + 8 * start * out_size, s_addr + status.itemsize * start)
+                return beyond is not None and over(start, stop)
 
-            run_groups(group, count, min_per_thread=THREADED_MIN_STATES // 2)
-            return out, status
+            flags = run_groups(group, count, min_per_thread=THREADED_MIN_STATES // 2)
+            return (out, status) if beyond is None else (out, status, any(flags))
 
         call.__name__ = name
         return call

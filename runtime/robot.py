@@ -43,15 +43,15 @@ _ANGLE_INPUTS = frozenset({"q", "qt"})
 ANGLE_HINT_LIMIT = 4.0 * math.pi
 
 
-def _states(value, size: int, name: str, what: str, finite: bool = True) -> np.ndarray:
+def _states(value, size: int, name: str, what: str, finite: bool = True, hint: bool = True) -> np.ndarray:
     """``value`` as a float64 array of shape (..., size), or a typed error: ArgumentError (an
     InputError: not real numbers, masked, wrong shape), NonFiniteError (a NaN or an infinity:
     the first offending state and its batch index). Angles beyond two turns draw a UnitWarning
     (degrees given?). ``finite=False`` leaves the NaN/infinity check to the caller (the C
-    kernels, which report it as status 4)."""
+    kernels, which report it as status 4); ``hint=False`` leaves the degrees hint to the caller."""
     arr = validation.real_array(value, name, what, size, finite=False)
     if not finite:
-        if name in _ANGLE_INPUTS and _beyond_hint(arr):
+        if hint and name in _ANGLE_INPUTS and _beyond_hint(arr):
             _angle_hint(arr, name)
         return arr
     finite = np.isfinite(arr)
@@ -71,14 +71,14 @@ def _beyond_hint(arr: np.ndarray) -> bool:
     return bool(arr.size) and (arr.max() > ANGLE_HINT_LIMIT or arr.min() < -ANGLE_HINT_LIMIT)
 
 
-def _angle_hint(arr: np.ndarray, name: str) -> None:
+def _angle_hint(arr: np.ndarray, name: str, stacklevel: int = 4) -> None:
     first = tuple(int(i) for i in np.argwhere(np.abs(arr) > ANGLE_HINT_LIMIT)[0])
     state = arr[first[:-1]]
     where = f" (batch index {first[:-1]})" if first[:-1] else ""
     warnings.warn(
         f"{name} = {np.array2string(state, precision=4)}{where}: fivebar takes angles in radians and used these as "
         f"radians, but |{name}| > 4 pi (two turns) looks like degrees; if you meant degrees pass np.radians({name}) = "
-        f"{np.array2string(np.radians(state), precision=4)} rad", UnitWarning, stacklevel=4)
+        f"{np.array2string(np.radians(state), precision=4)} rad", UnitWarning, stacklevel=stacklevel)
 
 
 _PLAIN = (float, int, np.float64)
@@ -443,15 +443,19 @@ class Robot:
             # The C kernels report a non-finite input or result as status 4 themselves: no
             # isfinite passes before the call; on a failure, the inputs are checked as the
             # NumPy path checks them, so the error is the same one.
+            # The degrees hint too is made in the kernel's threads (beyond=): no O(n) pass here.
             values = (q, qd, tau)
-            arrays = tuple(_states(v, 2, n, w, finite=False) for v, (n, w) in zip(values, specs))
+            arrays = tuple(_states(v, 2, n, w, finite=False, hint=False) for v, (n, w) in zip(values, specs))
             if len(set(a.shape for a in arrays)) > 1:
                 validation.agree_states(self._backend.module.ARRAY_INPUTS["forward_dynamics"], arrays)
-            out, status = self._backend.function("forward_dynamics")(*arrays, self._p, *self._reduced_scalars())
+            out, status, beyond = self._backend.function("forward_dynamics")(*arrays, self._p, *self._reduced_scalars(),
+                                                                             beyond=ANGLE_HINT_LIMIT)
+            if beyond:
+                _angle_hint(arrays[0], "q", stacklevel=3)
             if not status.any():
                 return out
             for a, (n, w) in zip(arrays, specs):
-                _states(a, 2, n, w)
+                _states(a, 2, n, w, hint=False)  # (hinted above)
             return self._checked(out, status, arrays[0])
         q, qd, tau = (_states(v, 2, n, w) for v, (n, w) in zip((q, qd, tau), specs))
         return self._call("forward_dynamics", (q, qd, tau), self._reduced_scalars(), q)
