@@ -99,7 +99,8 @@ def render(record: dict) -> str:
                          f"{100 * f['lanes_vs_scalar_bit_equal_fraction']:.0f} % bit-equal.")
     head = (f"Measured by `make perf-record` on {cores} cores shared with other sessions (the load average "
             "before–after each figure in the last column; wall-clock figures move with it, the ratios much less).")
-    return "\n".join([BEGIN, head, "", *rows, *([""] + notes if notes else []), END])
+    spaced = [line for note in notes for line in ("", note)]  # one paragraph each
+    return "\n".join([BEGIN, head, "", *rows, *spaced, END])
 
 
 def replace_block(text: str, block: str) -> str:
