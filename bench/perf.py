@@ -3,7 +3,7 @@ threads, and the cold start with and without the install-time build -- each agai
 alternative in the same process (or the same run), so that the record holds ratios that mean
 something on a loaded machine; the load average is recorded beside every figure.
 
-    python bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_peers perf_fma perf_cold_start --out bench/perf.json
+    python bench/run.py --only perf_single_call perf_batch perf_rig_threads perf_single_run perf_peers perf_fma perf_cold_start --out bench/perf.json
 """
 from __future__ import annotations
 
@@ -92,9 +92,42 @@ def batch() -> dict:
     res["identical_across_threads"] = outs["1"].tobytes() == outs["default"].tobytes()
     res["robot_overhead_over_kernel"] = round(res["robot_1_thread_ns"] / res["kernel_call_1_thread_ns"], 3)
     res["thread_speedup"] = round(res["robot_1_thread_ns"] / res["robot_default_threads_ns"], 2)
+    res["machine_two_thread_capacity"] = _two_thread_capacity(robot, q, qd, tau)
     res["target_ns"] = 12
     res["ok"] = res["robot_default_threads_ns"] <= 12 and res["identical_across_threads"]
     return res
+
+
+def _two_thread_capacity(robot, q, qd, tau) -> float:
+    """What the machine gives two threads at this moment: the bare lanes kernel over the whole
+    batch on one thread, against the same work twice over on two threads at once (no split,
+    no pool, no Python between them), as 2 t1 / t2 -- 2.0 on two free cores, ~1.0 when the
+    other core is taken. thread_speedup is to be read against it."""
+    import ctypes
+    import threading
+    n = len(q)
+    cfn = getattr(robot._backend._lib, f"fivebar_{robot.model}_forward_dynamics_lanes")
+    cfn.restype = ctypes.c_long
+    cfn.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * 4 + [ctypes.c_double] * 2 + [ctypes.c_void_p] * 2
+    a, tol = robot._reduced_scalars()
+    bufs = [(np.empty((n, 2)), np.empty(n, dtype=np.intc)) for _ in range(2)]
+
+    def work(k):
+        out, st = bufs[k]
+        cfn(n, q.ctypes.data, qd.ctypes.data, tau.ctypes.data, robot._p.ctypes.data, a, tol, out.ctypes.data,
+            st.ctypes.data)
+
+    def two():
+        t = threading.Thread(target=work, args=(1,))
+        t.start()
+        work(0)
+        t.join()
+
+    one_t, two_t = [], []
+    for _ in range(3):
+        one_t.append(_best_of(lambda: work(0), 5))
+        two_t.append(_best_of(two, 5))
+    return round(2 * min(one_t) / min(two_t), 2)
 
 
 def rig_threads() -> dict:
@@ -129,8 +162,36 @@ def rig_threads() -> dict:
         res[f"{label}_thread_speedup"] = round(min(times["1"]) / min(times["default"]), 2)
     res["load_after"] = _load()
     res["targets_per_run_rtf"] = {"friction": 2000, "frictionless": 600}
-    res["ok"] = (res["friction_default_threads_per_run_rtf"] >= 2000
-                 and res["frictionless_default_threads_per_run_rtf"] >= 600)
+    res["targets_met"] = {k: res[f"{k}_default_threads_per_run_rtf"] >= v for k, v in res["targets_per_run_rtf"].items()}
+    res["ok"] = all(res["targets_met"].values())
+    return res
+
+
+def single_run() -> dict:
+    """Real-time factor of ONE thesis loop (3 s, PID 1 kHz, RK4 0.1 ms on the emulated rig) with
+    friction and without (the latency-bound case: one state, no lanes to fill), best of 5."""
+    from fivebar.runtime.control import PID
+    from fivebar.runtime.experiment import run_on_rig
+    from fivebar.runtime.rig import Rig
+    from fivebar.runtime.tuning import TABLE13_GAINS
+    robot = Robot.default(backend="c")
+    res = {"duration_s": 3.0, "substep_ms": 0.1, "load_before": _load()}
+    runs = {}
+    for label, kw in (("friction", {}), ("frictionless", {"coulomb": 0.0, "stiction": 0.0})):
+        def run(kw=kw):
+            run_on_rig(Rig(robot, substeps=10, **kw), PID(*(np.asarray(g, float) for g in TABLE13_GAINS), dt=1e-3),
+                       np.radians([120.0, 60.0]), 3.0)
+        runs[label] = run
+    times = {label: [] for label in runs}
+    for _ in range(3):  # interleaved, so both see the same load
+        for label, run in runs.items():
+            times[label].append(_best_of(run, 3))
+    for label in runs:
+        res[f"{label}_real_time_factor"] = round(3.0 / min(times[label]), 1)
+    res["load_after"] = _load()
+    res["targets_real_time_factor"] = {"friction": 1000, "frictionless": 300}
+    res["targets_met"] = {k: res[f"{k}_real_time_factor"] >= v for k, v in res["targets_real_time_factor"].items()}
+    res["ok"] = all(res["targets_met"].values())
     return res
 
 
@@ -170,15 +231,16 @@ def cold_start() -> dict:
 
 
 def fma() -> dict:
-    """The batch kernel built with FMA contraction (FIVEBAR_FMA=1) against the default build,
-    both libraries loaded in this process, interleaved: ns/state, and how far the results move."""
+    """The batch kernel of the default build (FMA contraction) against the unfused build
+    (FIVEBAR_FMA=0), both libraries loaded in this process, interleaved: ns/state, and how far
+    the results move."""
     import ctypes
 
     from fivebar.runtime import backend as bk
     n = 100_000
     robot, q, qd, tau = _states(n, seed=3)
     libs = {}
-    for label, flag in (("default", None), ("fma", "1")):
+    for label, flag in (("unfused", "0"), ("fma", None)):
         if flag:
             os.environ["FIVEBAR_FMA"] = flag
         try:
@@ -186,7 +248,7 @@ def fma() -> dict:
         finally:
             os.environ.pop("FIVEBAR_FMA", None)
     res = {"states": n, "load_before": _load()}
-    outs, times = {}, {"default": [], "fma": []}
+    outs, times = {}, {"unfused": [], "fma": []}
     for label, lib in libs.items():
         fn = getattr(lib, f"fivebar_{robot.model}_forward_dynamics_lanes")
         fn.restype = ctypes.c_long
@@ -200,10 +262,18 @@ def fma() -> dict:
                               out.ctypes.data, st.ctypes.data)
             times[label].append(_best_of(call, 3))
             outs[label] = out
-    d = np.abs(outs["fma"] - outs["default"])
-    res.update(default_ns=round(min(times["default"]) / n * 1e9, 1), fma_ns=round(min(times["fma"]) / n * 1e9, 1),
+    d = np.abs(outs["fma"] - outs["unfused"])
+    res.update(unfused_ns=round(min(times["unfused"]) / n * 1e9, 1), fma_ns=round(min(times["fma"]) / n * 1e9, 1),
                max_abs_difference_rad_s2=float(f"{d.max():.3g}"),
-               max_relative_difference=float(f"{(d / np.maximum(np.abs(outs['default']), 1e-300)).max():.3g}"),
-               bit_equal_fraction=round(float((outs["fma"] == outs["default"]).mean()), 3), load_after=_load())
-    res["fma_speedup"] = round(res["default_ns"] / res["fma_ns"], 2)
+               max_relative_difference=float(f"{(d / np.maximum(np.abs(outs['unfused']), 1e-300)).max():.3g}"),
+               bit_equal_fraction=round(float((outs["fma"] == outs["unfused"]).mean()), 3), load_after=_load())
+    res["fma_speedup"] = round(res["unfused_ns"] / res["fma_ns"], 2)
+    # Lanes (batches) against the scalar function (single calls) of the default build, on the
+    # first 2000 states: one call each through the C entry point.
+    lanes = robot.forward_dynamics(q[:2000], qd[:2000], tau[:2000])
+    scalar = np.array([robot.forward_dynamics(a, b, c) for a, b, c in zip(q[:2000], qd[:2000], tau[:2000])])
+    d = np.abs(lanes - scalar)
+    res["lanes_vs_scalar_max_abs_difference_rad_s2"] = float(f"{d.max():.3g}")
+    res["lanes_vs_scalar_bit_equal_fraction"] = round(float((lanes == scalar).mean()), 3)
+    res["max_abs_acceleration_rad_s2"] = float(f"{np.abs(outs['unfused']).max():.4g}")
     return res

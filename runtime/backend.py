@@ -46,16 +46,28 @@ _SCALAR_FLAGS = ("-std=c99", "-O2", "-fno-tree-vectorize", "-DFIVEBAR_LANES=1", 
                  "-Werror", "-pedantic")
 
 
-#: FIVEBAR_FMA=1 adds this: fused multiply-adds where the compiler sees a*b+c (-std=c99 alone
-#: keeps contraction off). Shorter dependency chains, results no longer bit-equal to the
-#: unfused build (README, Performance: by how much).
+#: Fused multiply-adds wherever the compiler sees a*b+c (-std=c99 alone keeps contraction
+#: off): on by default in the -march=native build, so a CPU with FMA (x86-64 since Haswell /
+#: Zen, every AArch64) uses it and one without gets the plain build (the flag is then a no-op).
+#: Shorter dependency chains and fewer instructions; results are no longer bit-equal to the
+#: unfused build (by at most a few ulp of the largest term: README, Performance).
+#: FIVEBAR_FMA=0 builds without contraction (bit-equal to the unfused build); with
+#: FIVEBAR_SCALAR_BUILD=1 contraction is off unless FIVEBAR_FMA=1.
 _FMA_FLAGS = ("-ffp-contract=fast",)
+
+#: The default build (also the one prebuilt at install, runtime/prebuilt.py).
+DEFAULT_FLAGS = _C_FLAGS + _FMA_FLAGS
 
 
 def build_flags() -> tuple:
-    """The compiler flags of this process's builds (part of the cache key)."""
-    flags = _SCALAR_FLAGS if os.environ.get("FIVEBAR_SCALAR_BUILD") == "1" else _C_FLAGS
-    return flags + _FMA_FLAGS if os.environ.get("FIVEBAR_FMA") == "1" else flags
+    """The compiler flags of this process's builds (part of the cache key): DEFAULT_FLAGS;
+    FIVEBAR_FMA=0 without contraction; FIVEBAR_SCALAR_BUILD=1 the scalar fallback."""
+    fma = os.environ.get("FIVEBAR_FMA", "")
+    if fma not in ("", "0", "1"):
+        raise InputError(f"FIVEBAR_FMA must be 0 (no fused multiply-add) or 1 (the default), got {fma!r}")
+    if os.environ.get("FIVEBAR_SCALAR_BUILD") == "1":
+        return _SCALAR_FLAGS + _FMA_FLAGS if fma == "1" else _SCALAR_FLAGS
+    return _C_FLAGS if fma == "0" else DEFAULT_FLAGS
 
 
 def _cpu_identity() -> str:
@@ -414,7 +426,9 @@ class CBackend:
         is_param = [n == "p" for n, _ in arrays]
         out_size = int(np.prod(out_shape))
 
-        def call(*args):
+        def call(*args, beyond=None):
+            """``(out, status)``; with ``beyond=L`` ``(out, status, any |first input| > L)``, that
+            test made per group on the threads (Robot's degrees hint, off the calling thread)."""
             if len(args) != n_arrays + len(scalars):
                 raise TypeError(f"{name} takes {n_arrays + len(scalars)} arguments, got {len(args)}")
             arrs = [np.asarray(a, dtype=np.float64) for a in args[:n_arrays]]
@@ -435,16 +449,23 @@ class CBackend:
             status = np.empty(shape, dtype=np.intc)
             o_addr, s_addr = out.ctypes.data, status.ctypes.data
             scal = args[n_arrays:]
+            first = arrs[0].reshape(-1)
+
+            def over(start, stop):  # NaN compares false: not beyond
+                part = first[start * sizes[0]:stop * sizes[0]]
+                return bool(part.size) and bool(part.max() > beyond or part.min() < -beyond)
+
             if count < THREADED_MIN_STATES:
                 cfn(count, *addrs, *scal, o_addr, s_addr)
-                return out, status
+                return (out, status) if beyond is None else (out, status, over(0, count))
 
             def group(start, stop):  # a lane-aligned slice of the batch (ctypes releases the GIL)
                 cfn(stop - start, *(a if p else a + 8 * start * n for a, p, n in zip(addrs, is_param, sizes)), *scal,
                     o_addr + 8 * start * out_size, s_addr + status.itemsize * start)
+                return beyond is not None and over(start, stop)
 
-            run_groups(group, count, min_per_thread=THREADED_MIN_STATES // 2)
-            return out, status
+            flags = run_groups(group, count, min_per_thread=THREADED_MIN_STATES // 2)
+            return (out, status) if beyond is None else (out, status, any(flags))
 
         call.__name__ = name
         return call
