@@ -630,11 +630,3 @@ def _cut(traj: FullTrajectory, keep) -> FullTrajectory:
     return FullTrajectory(**fields, mode_changes=traj.mode_changes, certificates=traj.certificates,
                           engine=traj.engine, status=traj.status)
 
-
-def __getattr__(name):
-    # The emulated rig in full coordinates lives with the crossing (runtime/crossing/rig.py),
-    # which imports this module; it is reachable from here too, on first use.
-    if name == "FullRig":
-        from .crossing.rig import FullRig
-        return FullRig
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -264,9 +264,8 @@ letting it be integrated. From the configuration the issue's motion crosses, 2 c
 correct it. {dac_text}
 
 **On the emulated rig without its stops.** `fivebar.runtime.rig.Rig` integrates the reduced
-model, which cannot pass the singularity, behind a stop. `FullRig` (runtime/crossing/rig.py;
-also `fivebar.runtime.fullcoord.FullRig`) is the same chain around the full-coordinate loop in
-its rig mode: the DAC (clamped to ±{rc['dac_range_V']:.0f} V, {rc['dac_bits']} bits), the drive law of derive/laws.py (Table 9's
+model, which cannot pass the singularity, behind a stop. `fivebar.runtime.crossing.FullRig` (runtime/crossing/rig.py) is the same chain around the
+full-coordinate loop in its rig mode: the DAC (clamped to ±{rc['dac_range_V']:.0f} V, {rc['dac_bits']} bits), the drive law of derive/laws.py (Table 9's
 relation or the VoltPAQ amplifier and motor) and viscous and Coulomb friction (the same law as
 the reduced rig's) evaluated at every RK4 stage at the stage's joint rates, the 1:{rc['gear_ratio']:.0f} gearbox
 with the rotor inertia reflected as N²J_m on M̃'s active diagonal (and its kinetic energy in T),
