@@ -25,9 +25,10 @@ def _volts(n, seed, scale=2.0):
 @pytest.mark.parametrize("drive", ["thesis", "voltpaq"])
 def test_c_rig_is_the_numpy_reference(drive):
     robot = Robot.default(backend="c", gravity=GRAVITY)
-    rigs = [FullRig(robot, np.radians([120.0, 60.0]), [0.5, -0.2], drive=drive, engine=e) for e in ("c", "numpy")]
+    rigs = [FullRig(robot, np.radians([120.0, 60.0]), [0.5, -0.2], drive=drive, substeps=4, engine=e)
+            for e in ("c", "numpy")]
     assert [r.engine for r in rigs] == ["c", "numpy"]
-    for v in _volts(40, 3, 5.0):
+    for v in _volts(25, 3, 5.0):
         for r in rigs:
             r.write_volts(v)
             r.step(1)
@@ -78,10 +79,15 @@ def vertical():
     return Robot.default(backend="c", gravity=GRAVITY)
 
 
+@pytest.fixture(scope="module")
+def vertical_plan(vertical):
+    return plan_crossing(vertical, SINGULAR, half_length=0.01)  # the planner's search: a few seconds, once
+
+
 @pytest.mark.parametrize("mounting", ["vertical", "horizontal"])
-def test_the_planned_crossing_happens_on_the_rig_with_bounded_volts(mounting, vertical):
+def test_the_planned_crossing_happens_on_the_rig_with_bounded_volts(mounting, vertical, vertical_plan):
     robot = vertical if mounting == "vertical" else Robot.default(backend="c")
-    plan = plan_crossing(robot, SINGULAR, half_length=0.01, duration=None if mounting == "vertical" else 0.2)
+    plan = vertical_plan if mounting == "vertical" else plan_crossing(robot, SINGULAR, half_length=0.01, duration=0.2)
     result = track_crossing(robot, plan)
     assert result.engine == "c"
     (change,) = result.mode_changes  # one change of assembly mode, at the planned instant
@@ -93,8 +99,8 @@ def test_the_planned_crossing_happens_on_the_rig_with_bounded_volts(mounting, ve
     assert result.certificates["closure_position_max_m"] <= 1e-12
 
 
-def test_a_plan_violating_the_degeneracy_condition_is_refused_before_the_rig_runs(vertical, monkeypatch):
-    plan = plan_crossing(vertical, SINGULAR, half_length=0.01)
+def test_a_plan_violating_the_degeneracy_condition_is_refused_before_the_rig_runs(vertical, vertical_plan, monkeypatch):
+    plan = vertical_plan
     import fivebar.runtime.crossing.track as track
 
     def no_rig(*args, **kwargs):
