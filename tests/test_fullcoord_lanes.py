@@ -86,3 +86,21 @@ def test_the_rig_kernel_is_the_dense_kkt_solve_with_rotor_inertia():
     zero, _ = fc.dynamics_cs(cs, qtd, tau, np.zeros(2), pk, 0.0, 0.0)
     np.testing.assert_allclose(zero, free, rtol=1e-12, atol=1e-12)
     assert np.max(np.abs(out[:, :2] - free[:, :2])) > 1e-3  # the rotors matter
+
+
+def test_the_rig_mode_in_lanes_is_the_serial_rig():
+    # The loop's rig mode (volts -> drive law + friction at every stage, rotor inertia) for a
+    # batch of rigs with different friction: across the lanes and one after the other.
+    from fivebar.runtime.crossing.rig import FullRig
+    robot = Robot.default(backend="c", gravity=GRAVITY)
+    q0 = Q0 + np.linspace(0.0, 0.03, 5)[:, None] * [1.0, -1.0]
+    rigs = [FullRig(robot, q0, [1.0, -0.5], viscous=np.linspace(0.0, 0.1, 5)[:, None], drive="voltpaq", lanes=lanes)
+            for lanes in (True, False)]
+    for v in np.random.default_rng(2).uniform(-4, 4, (30, 5, 2)):
+        for rig in rigs:
+            rig.write_volts(v)
+            rig.step(1)
+    a, b = rigs[0].log.arrays(), rigs[1].log.arrays()
+    assert np.max(np.abs(a["qt"][-1] - a["qt"][0])) > 1e-3
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key])

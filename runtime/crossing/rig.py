@@ -68,11 +68,15 @@ class FullRig:
     substeps : int
         RK4 steps per sample (10: 0.1 ms at 1 kHz).
     engine : {"auto", "c", "numpy"}
+    lanes : bool
+        C engine: a batch of rigs advances across the loop's lanes (bit-identical to one after
+        the other, ``lanes=False``).
     """
 
     def __init__(self, robot, q0=None, qd0=None, *, qt0=None, qtd0=None, drive: str = "thesis", viscous=None,
                  coulomb=None, rotor_inertia=None, substeps: int = 10, sample_rate=None, counts_per_rev=None,
-                 engine: str = "auto", ptol: float = 1e-13, vtol: float = 1e-12, max_newton: int = 8):
+                 engine: str = "auto", ptol: float = 1e-13, vtol: float = 1e-12, max_newton: int = 8,
+                 lanes: bool = True):
         P = robot.parameters
         if drive not in ("thesis", "voltpaq"):
             raise FullCoordinateInputError(f"drive must be 'thesis' or 'voltpaq', got {drive!r}")
@@ -124,6 +128,7 @@ class FullRig:
         self.zero = self.qt[..., :2].copy()
         self.t = 0.0
         self._tol = (float(ptol), float(vtol), int(max_newton))
+        self._lanes = bool(lanes)
         self._pk = parameters_of(robot)
         self._engine = "numpy"
         if engine != "numpy":
@@ -181,7 +186,8 @@ class FullRig:
         args = (dt, steps, self.substeps, 0.0, 0.0, ptol, vtol, max_newton)
         qt, qtd = self.qt.reshape(B, 4), self.qtd.reshape(B, 4)
         if self._engine == "c":
-            out = _run_c(self.robot.model, self._pk, qt, qtd, table, steps + 1, *args, required=True, rig=self._terms)
+            out = _run_c(self.robot.model, self._pk, qt, qtd, table, steps + 1, *args, required=True, rig=self._terms,
+                         lanes=self._lanes)
         else:
             out = _run_numpy(fullcoord_module(self.robot.model), self._pk, qt, qtd, "table", table, steps + 1, *args,
                              rig=self._terms)
