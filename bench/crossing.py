@@ -63,8 +63,9 @@ def bench_crossing() -> dict:
         def run(s=starts, lanes=lanes, batch=batch):
             simulate_full(robot, s if batch > 1 else q0, QD0, dt=dt, steps=steps, log_every=10, engine="c", lanes=lanes)
 
-        wall = _best_of(run, 3)
-        cpu = _best_of(run, 3, time.process_time)
+        repeat = 9 if batch == 1 else 3  # one run takes tens of ms: more tries against a busy machine
+        wall = _best_of(run, repeat)
+        cpu = _best_of(run, repeat, time.process_time)
         result[f"wall_s_{tag}"] = round(wall, 4)
         result[f"real_time_per_run_{tag}"] = round(duration * batch / wall, 1)
         # On a loaded machine the process's CPU time says what the loop costs when it runs.
