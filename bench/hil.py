@@ -11,6 +11,8 @@
 
 Writes the record (default docs/hil_timing.json, which docs/hil.md quotes through
 ``python -m fivebar.runtime.quarc.timingdoc``); also called by ``bench/run.py`` (``hil_timing``).
+``--lockstep-only`` re-measures just the lockstep / auto figures (seconds, not minutes) into
+the record, with their own date and load.
 All figures are wall-clock on the machine that runs them; its load is recorded with them.
 """
 from __future__ import annotations
@@ -50,31 +52,48 @@ def measure(seconds: float = 60.0, calls: int = 2000) -> dict:
                         "reader_stalls": timing.overflows(5.0, stall=0.3, every=1000),
                         "writer_keeps_up": timing.writer_underflows(5000, buffer=1000),
                         "writer_stalls": timing.writer_underflows(2000, stall=0.3, buffer=100)}
+    measure_lockstep(rec)
+    rec["machine_after"] = timing.load()
+    rec["targets"] = TARGETS
+    rec["ok"] = _targets_met(rec)
+    return rec
+
+
+def measure_lockstep(rec: dict) -> dict:
+    """The lockstep and auto figures of ``rec`` (the thesis loop through the board, where its
+    time goes), measured now, with the machine's load at their start."""
     _say("lockstep and auto")
+    rec["lockstep_machine"] = {**timing.load(), "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime())}
     rec["lockstep"] = {mode: timing.lockstep(3000, 5, mode) for mode in ("lockstep", "auto")}
     rec["lockstep_breakdown"] = overhead.breakdown(3000, 5)
-    rec["machine_after"] = timing.load()
+    return rec
+
+
+def _targets_met(rec: dict) -> dict:
     worst = max(row["p99_us"] for state in ("rest", "moving", "stop") for row in rec["latency"][state].values())
     lo, hi = TARGETS["pacing_real_time_factor"]
-    rec["targets"] = TARGETS
-    rec["ok"] = {"latency": worst <= TARGETS["latency_p99_us"],
-                 "pacing": all(lo <= p["real_time_factor"] <= hi and p["overflow_errors"] == 0
-                               for p in rec["pacing"].values()),
-                 "overflows": (rec["overflows"]["reader_keeps_up"]["overflow_errors"] == 0
-                               and rec["overflows"]["reader_stalls"]["overflow_errors"] > 0
-                               and rec["overflows"]["writer_keeps_up"]["underflow_errors"] == 0
-                               and rec["overflows"]["writer_stalls"]["underflow_errors"] > 0),
-                 "lockstep": rec["lockstep"]["lockstep"]["real_time_factor_wall"] >= TARGETS["lockstep_real_time_factor"],
-                 "identical_runs": all(r["identical_runs"] for r in rec["lockstep"].values())}
-    return rec
+    return {"latency": worst <= TARGETS["latency_p99_us"],
+            "pacing": all(lo <= p["real_time_factor"] <= hi and p["overflow_errors"] == 0 for p in rec["pacing"].values()),
+            "overflows": (rec["overflows"]["reader_keeps_up"]["overflow_errors"] == 0
+                          and rec["overflows"]["reader_stalls"]["overflow_errors"] > 0
+                          and rec["overflows"]["writer_keeps_up"]["underflow_errors"] == 0
+                          and rec["overflows"]["writer_stalls"]["underflow_errors"] > 0),
+            "lockstep": rec["lockstep"]["lockstep"]["real_time_factor_wall"] >= TARGETS["lockstep_real_time_factor"],
+            "identical_runs": all(r["identical_runs"] for r in rec["lockstep"].values())}
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=RECORD)
     parser.add_argument("--quick", action="store_true", help="5 s pacing runs and fewer calls (a smoke run)")
+    parser.add_argument("--lockstep-only", action="store_true",
+                        help="re-measure only the lockstep / auto figures (a few seconds) into the record --out names")
     args = parser.parse_args(argv)
-    rec = measure(5.0, 500) if args.quick else measure()
+    if args.lockstep_only:
+        rec = measure_lockstep(json.loads(args.out.read_text()))
+        rec["ok"] = _targets_met(rec)
+    else:
+        rec = measure(5.0, 500) if args.quick else measure()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(rec, indent=1) + "\n")
     _say(f"written to {args.out}: {json.dumps(rec['ok'])}")

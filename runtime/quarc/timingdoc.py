@@ -71,7 +71,9 @@ def render(rec: dict) -> str:
               "", "The thesis's loop through the board (`timing.thesis_loop`: a 1 kHz encoder reader read one "
                   "sample at a time, Table 13's Kp and Kd on both joints, two outputs written per sample; the rig at "
                   f"RK4 {1.0 / next(iter(rec['lockstep'].values())).get('substeps', 2):g} ms per substep of the 1 ms "
-                  "sample; best of the repeats; `bench/run.py --only thesis_loop_hil` measures the same):", "",
+                  "sample; best of the repeats; `bench/run.py --only thesis_loop_hil` measures the same"
+                  + (f"; measured on {rec['lockstep_machine']['date_utc']} UTC at load "
+                     f"{rec['lockstep_machine']['load_1min']:g}" if "lockstep_machine" in rec else "") + "):", "",
               "| timing | real-time factor (wall) | (client thread's CPU time) | us per sample (wall) | runs identical |",
               "| --- | --- | --- | --- | --- |"]
     for mode, r in rec["lockstep"].items():
