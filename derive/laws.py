@@ -23,6 +23,11 @@ Laws here:
 - ``rk4_combine``: the RK4 update from the four stage slopes (the rig's substep and the
   ideal loop; the inputs are held over the step: zero-order hold).
 - ``energy_guard``: the step guard of :mod:`fivebar.runtime.simulate` (power balance).
+- The rig's own laws (its substep is the program of :mod:`fivebar.derive.rig_laws`, made of
+  them): ``rig_accel`` (the joint accelerations from the model's M, C q' + G: drive and
+  friction, the reflected rotor inertia, a stuck joint held), ``rig_slow`` (which joints may
+  stick), ``rig_stick`` (the breakaway decision), ``rig_stop`` (the mechanical stops: the
+  singularity stop and the joint ranges, and the rate's zero crossing).
 """
 from __future__ import annotations
 
@@ -33,7 +38,11 @@ from sympy.printing.octave import OctaveCodePrinter
 
 from .codegen import _CPrinter, _NumPyPrinter
 
-__all__ = ["Law", "LAWS", "law_data"]
+__all__ = ["Law", "LAWS", "law_data", "inline", "finite", "DMAX"]
+
+#: The largest finite double; |x| <= DMAX is isfinite(x) as a comparison (a select in the
+#: lanes, and false for NaN). Printed as the literal in C, a module constant in NumPy.
+DMAX = sp.Symbol("DMAX", real=True)
 
 
 @dataclass(frozen=True)
@@ -47,6 +56,33 @@ class Law:
 
 def _s(names: str):
     return sp.symbols(names, real=True)
+
+
+def finite(*xs):
+    """x finite (each of xs), as comparisons: a condition for Piecewise."""
+    return sp.And(*(sp.Abs(x) <= DMAX for x in xs))
+
+
+def _flag(cond):
+    """A condition as a double flag (1.0 or 0.0): the lanes compare doubles only."""
+    return sp.Piecewise((1.0, cond), (0.0, True))
+
+
+def _on(flag):
+    return flag > 0.5
+
+
+def inline(law: Law, args: dict, tag: str):
+    """The law's steps as assignments to new symbols ``<step>_<tag>``, its inputs replaced by
+    ``args`` (input name -> expression). Returns (steps, {output name: symbol}): how one law
+    is composed into another, or into a program, without a second copy of its arithmetic."""
+    sub = {s: sp.sympify(args[s.name]) for s, _ in law.inputs}
+    steps = []
+    for s, x in law.steps:
+        new = sp.Symbol(f"{s.name}_{tag}", real=True)
+        steps.append((new, x.xreplace(sub)))
+        sub[s] = new
+    return tuple(steps), {s.name: sub[s] for s, _ in law.outputs}
 
 
 def _pid_step() -> Law:
@@ -154,8 +190,133 @@ def _energy_guard() -> Law:
         outputs=((rejected, "1 when the step is refused"), (imbalance, "J"), (scale, "the tolerance (J)")))
 
 
-LAWS = (_pid_step(), _filter_coefficient(), _drive_torque(), _friction_torque(), _pd_gravity(), _computed_torque(),
-        _rk4_combine(), _energy_guard())
+def _rig_accel() -> Law:
+    o = _s("o0 o1 o2 o3 o4 o5")
+    st, volts0, volts1, v0, v1 = _s("st volts0 volts1 v0 v1")
+    thesis, N, ktt, amp_gain, amp_limit, kt, R = _s("thesis N ktt amp_gain amp_limit kt R")
+    visc0, visc1, coul0, coul1, refl0, refl1, stuck0, stuck1 = _s("visc0 visc1 coul0 coul1 refl0 refl1 stuck0 stuck1")
+    ok_m, m00, m01, m10, m11, bias0, bias1 = _s("ok_model m00 m01 m10 m11 bias0 bias1")
+    r0, r1, det, free0, free1, d00, d11, b0, b1, ok, a0, a1 = _s("r0 r1 det free0 free1 d00 d11 b0 b1 ok a0 a1")
+    one0, one1 = _s("one0 one1")
+    steps = [(ok_m, _flag(sp.And(sp.Eq(st, 0), finite(*o))))]
+    # Where the model could not be evaluated (the stop, a non-finite state) its terms count as 0.
+    t = [sp.Symbol(f"t{i}", real=True) for i in range(6)]
+    steps += [(t[i], sp.Piecewise((o[i], _on(ok_m)), (0.0, True))) for i in range(6)]
+    steps += [(m00, t[0] + refl0), (m01, t[1]), (m10, t[2]), (m11, t[3] + refl1), (bias0, t[4]), (bias1, t[5])]
+    drive = {}
+    for j, (volts, v) in enumerate(((volts0, v0), (volts1, v1))):
+        s1, out1 = inline(DRIVE_TORQUE, {"volts": volts, "qd": v, "thesis": thesis, "N": N, "ktt": ktt,
+                                         "amp_gain": amp_gain, "amp_limit": amp_limit, "kt": kt, "R": R}, f"drive{j}")
+        s2, out2 = inline(FRICTION_TORQUE, {"qd": v, "viscous": (visc0, visc1)[j], "coulomb": (coul0, coul1)[j]},
+                          f"friction{j}")
+        steps += list(s1 + s2)
+        drive[j] = (out1["tau"], out2["tau"])
+    dr0, dr1 = _s("drive0 drive1")
+    steps += [(dr0, drive[0][0]), (dr1, drive[1][0]),
+              (r0, dr0 + drive[0][1] - bias0), (r1, dr1 + drive[1][1] - bias1),
+              (det, sp.Piecewise((m00 * m11 - m01 * m10, _on(ok_m)), (1.0, True))),
+              # Cramer's rule on (M + N^2 J_m) q'' = drive + friction - (C q' + G).
+              (free0, (m11 * r0 - m01 * r1) / det), (free1, (m00 * r1 - m10 * r0) / det),
+              (d00, sp.Piecewise((m00, _on(ok_m)), (1.0, True))), (d11, sp.Piecewise((m11, _on(ok_m)), (1.0, True))),
+              (one0, r0 / d00), (one1, r1 / d11),
+              # Every candidate finite (not only the one selected below: then no compiler can
+              # simplify the check per branch into a select of masks, which GCC 12 cannot vectorise).
+              (ok, _flag(sp.And(_on(ok_m), finite(free0, free1, one0, one1)))),
+              # A stuck joint has q'' = 0; the other obeys its own row: M_ff q''_f = rhs_f.
+              (b0, sp.Piecewise((0.0, _on(stuck0)), (one0, _on(stuck1)), (free0, True))),
+              (b1, sp.Piecewise((0.0, _on(stuck1)), (one1, _on(stuck0)), (free1, True))),
+              (a0, sp.Piecewise((b0, _on(ok)), (0.0, True))), (a1, sp.Piecewise((b1, _on(ok)), (0.0, True)))]
+    return Law(
+        "rig_accel", "The rig's joint accelerations from the model's terms (rig.Rig._accel).",
+        inputs=tuple((x, f"the model's reduced_terms output {i} (M row-major, then C q' + G)") for i, x in enumerate(o))
+        + ((st, "the model's status (0 ok)"), (volts0, "held DAC output, joint 11 (V)"), (volts1, "joint 21"),
+           (v0, "joint rate, joint 11 (rad/s)"), (v1, "joint 21"),
+           (thesis, "1: the thesis's drive relation; 0: VoltPAQ and DC motor"), (N, "gear ratio"),
+           (ktt, "torque-to-voltage constant (V/(N m))"), (amp_gain, "amplifier gain"), (amp_limit, "amplifier limit (V)"),
+           (kt, "motor torque constant (N m/A)"), (R, "motor resistance (ohm)"),
+           (visc0, "viscous friction (N m s/rad)"), (visc1, ""), (coul0, "Coulomb friction (N m)"), (coul1, ""),
+           (refl0, "reflected rotor inertia N^2 J_m (kg m^2)"), (refl1, ""), (stuck0, "1: joint 11 stuck"),
+           (stuck1, "1: joint 21 stuck")),
+        steps=tuple(steps),
+        outputs=((a0, "q'' joint 11 (rad/s^2), 0 where not ok"), (a1, "joint 21"), (ok, "1: the model was evaluated"),
+                 (m01, "M_12 (kg m^2)"), (m10, "M_21"), (dr0, "drive torque, joint 11 (N m)"), (dr1, "joint 21"),
+                 (bias0, "C q' + G, joint 11 (N m)"), (bias1, "joint 21")))
+
+
+def _rig_slow() -> Law:
+    v, rest_rate, crossed, stuck, slow, hold = _s("v rest_rate crossed stuck slow hold")
+    return Law(
+        "rig_slow", "Which joint may stick (Karnopp): at rest, its rate just crossed zero, or stuck already.",
+        inputs=((v, "joint rate (rad/s)"), (rest_rate, "below this rate a joint counts as at rest (rad/s)"),
+                (crossed, "1: the rate crossed zero in the last substep"), (stuck, "1: stuck")),
+        steps=((slow, _flag(sp.Or(sp.Abs(v) < rest_rate, _on(crossed), _on(stuck)))),
+               (hold, sp.Piecewise((0.0, _on(slow)), (v, True)))),
+        outputs=((slow, "1: the joint may stick"), (hold, "the rate with the slow joints held (rad/s)")))
+
+
+def _rig_stick() -> Law:
+    slow0, slow1, dr0, dr1, bias0, bias1, m01, m10, af0, af1 = _s("slow0 slow1 drive0 drive1 bias0 bias1 m01 m10 af0 af1")
+    stic0, stic1, ok, v0, v1 = _s("stic0 stic1 ok v0 v1")
+    need0, need1, stuck0, stuck1, w0, w1 = _s("need0 need1 stuck0 stuck1 w0 w1")
+    return Law(
+        "rig_stick", "The breakaway decision: a slow joint sticks while the friction needed to hold it is within "
+        "its breakaway torque (the other joint free).",
+        inputs=((slow0, "1: joint 11 may stick (rig_slow)"), (slow1, "joint 21"),
+                (dr0, "drive torque at the held rates (N m)"), (dr1, ""), (bias0, "C q' + G at the held rates (N m)"),
+                (bias1, ""), (m01, "M_12 (kg m^2)"), (m10, "M_21"),
+                (af0, "q'' with no joint stuck at the held rates (rad/s^2)"), (af1, ""),
+                (stic0, "breakaway torque (N m)"), (stic1, ""), (ok, "1: the model was evaluated"),
+                (v0, "joint rate (rad/s)"), (v1, "")),
+        # What friction must cancel to hold each joint still, the other free.
+        steps=((need0, dr0 - bias0 - m01 * af1), (need1, dr1 - bias1 - m10 * af0),
+               (stuck0, _flag(sp.And(_on(slow0), sp.Abs(need0) <= stic0, stic0 > 0, _on(ok)))),
+               (stuck1, _flag(sp.And(_on(slow1), sp.Abs(need1) <= stic1, stic1 > 0, _on(ok)))),
+               (w0, sp.Piecewise((0.0, _on(stuck0)), (v0, True))), (w1, sp.Piecewise((0.0, _on(stuck1)), (v1, True)))),
+        outputs=((stuck0, "1: joint 11 stuck"), (stuck1, "joint 21"), (w0, "rate after sticking (rad/s)"), (w1, "")))
+
+
+def _rig_stop() -> Law:
+    q0, q1, v0, v1, qn0, qn1, vn0, vn1 = _s("q0 q1 v0 v1 qn0 qn1 vn0 vn1")
+    ok1, ok2, ok3, ok4, qs0, qs1, hits = _s("ok1 ok2 ok3 ok4 qs0 qs1 hits")
+    has, lo0, hi0, lo1, hi1 = _s("has_limits lo0 hi0 lo1 hi1")
+    ok, ps0, ps1, hits1, qa0, qa1, va0, va1 = _s("ok ps0 ps1 hits1 qa0 qa1 va0 va1")
+    out0, out1, p0, p1, w0, w1, hits2, c0, c1 = _s("out0 out1 p0 p1 w0 w1 hits2 crossed0 crossed1")
+
+    def clip(x, lo, hi):
+        return sp.Piecewise((lo, sp.And(_on(has), x < lo)), (hi, sp.And(_on(has), x > hi)), (x, True))
+
+    return Law(
+        "rig_stop", "The mechanical stops after an RK4 substep: the singularity stop (a step that met it goes back "
+        "to where the last accepted step started, at rest) and the joint ranges (clipped, at rest); and which rate "
+        "crossed zero.",
+        inputs=((q0, "angles at the substep's start (rad)"), (q1, ""), (v0, "rates at its start (rad/s)"), (v1, ""),
+                (qn0, "the RK4 update (rad)"), (qn1, ""), (vn0, "(rad/s)"), (vn1, ""),
+                (ok1, "1: the model was evaluated at RK4 stage 1"), (ok2, "stage 2"), (ok3, "stage 3"), (ok4, "stage 4"),
+                (qs0, "the last accepted pose (rad)"), (qs1, ""), (hits, "stop events so far"),
+                (has, "1: the joint ranges are stops"), (lo0, "range of joint 11 (rad)"), (hi0, ""),
+                (lo1, "range of joint 21 (rad)"), (hi1, "")),
+        steps=((ok, _flag(sp.And(_on(ok1), _on(ok2), _on(ok3), _on(ok4), finite(qn0, qn1, vn0, vn1)))),
+               (ps0, sp.Piecewise((q0, _on(ok)), (qs0, True))), (ps1, sp.Piecewise((q1, _on(ok)), (qs1, True))),
+               (hits1, hits + 1 - ok),
+               (qa0, sp.Piecewise((qn0, _on(ok)), (ps0, True))), (qa1, sp.Piecewise((qn1, _on(ok)), (ps1, True))),
+               (va0, sp.Piecewise((vn0, _on(ok)), (0.0, True))), (va1, sp.Piecewise((vn1, _on(ok)), (0.0, True))),
+               (out0, _flag(sp.And(_on(has), sp.Or(qa0 < lo0, qa0 > hi0)))),
+               (out1, _flag(sp.And(_on(has), sp.Or(qa1 < lo1, qa1 > hi1)))),
+               (p0, clip(qa0, lo0, hi0)), (p1, clip(qa1, lo1, hi1)),
+               (w0, sp.Piecewise((0.0, _on(out0)), (va0, True))), (w1, sp.Piecewise((0.0, _on(out1)), (va1, True))),
+               (hits2, hits1 + _flag(sp.Or(_on(out0), _on(out1)))),
+               (c0, _flag(sp.And(sp.Ne(sp.sign(w0), sp.sign(v0)), sp.Ne(v0, 0)))),
+               (c1, _flag(sp.And(sp.Ne(sp.sign(w1), sp.sign(v1)), sp.Ne(v1, 0))))),
+        outputs=((p0, "angle after the stops (rad)"), (p1, ""), (w0, "rate after the stops (rad/s)"), (w1, ""),
+                 (ps0, "the last accepted pose (rad)"), (ps1, ""), (hits2, "stop events"),
+                 (c0, "1: the rate of joint 11 crossed zero"), (c1, "joint 21")))
+
+
+DRIVE_TORQUE, FRICTION_TORQUE = _drive_torque(), _friction_torque()
+RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP = _rig_accel(), _rig_slow(), _rig_stick(), _rig_stop()
+LAWS = (_pid_step(), _filter_coefficient(), DRIVE_TORQUE, FRICTION_TORQUE, _pd_gravity(), _computed_torque(),
+        _rk4_combine(), _energy_guard(), RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP)
+RK4_COMBINE = LAWS[6]
 
 
 class _LawC(_CPrinter):
@@ -170,18 +331,39 @@ class _LawC(_CPrinter):
         a, b = (self._print(x) for x in expr.args)
         return f"(({a}) > ({b}) ? ({a}) : ({b}))"
 
-    def _print_Piecewise(self, expr):  # one line, a select (vectorises in the lanes)
-        (a, cond), (b, _) = expr.args
-        return f"(({self._print(cond)}) ? ({self._print(a)}) : ({self._print(b)}))"
+    def _print_Piecewise(self, expr):  # one line, selects (vectorise in the lanes)
+        (a, cond), rest = expr.args[0], expr.args[1:]
+        other = self._print(rest[0][0]) if len(rest) == 1 else self._print(sp.Piecewise(*rest))
+        return f"(({self._print(cond)}) ? ({self._print(a)}) : ({other}))"
+
+    # & and |, not && and ||: no short circuit, no branch (the lanes if-convert them).
+    def _print_And(self, expr):
+        return " & ".join(f"({self._print(a)})" for a in expr.args)
+
+    def _print_Or(self, expr):
+        return " | ".join(f"({self._print(a)})" for a in expr.args)
+
+    def _print_Not(self, expr):
+        return f"!({self._print(expr.args[0])})"
+
+    def _print_Symbol(self, expr):
+        return "1.7976931348623157e308" if expr == DMAX else super()._print_Symbol(expr)
 
 
 class _LawNumPy(_NumPyPrinter):
     def _print_Piecewise(self, expr):
-        (a, cond), (b, _) = expr.args
-        return f"np.where({self._print(cond)}, {self._print(a)}, {self._print(b)})"
+        (a, cond), rest = expr.args[0], expr.args[1:]
+        other = self._print(rest[0][0]) if len(rest) == 1 else self._print(sp.Piecewise(*rest))
+        return f"np.where({self._print(cond)}, {self._print(a)}, {other})"
 
     def _print_And(self, expr):
         return " & ".join(f"({self._print(a)})" for a in expr.args)
+
+    def _print_Or(self, expr):
+        return " | ".join(f"({self._print(a)})" for a in expr.args)
+
+    def _print_Not(self, expr):
+        return f"~({self._print(expr.args[0])})"
 
     def _print_Min(self, expr):  # element-wise, broadcasting (np.amin would stack its arguments)
         a, b = expr.args
@@ -194,9 +376,10 @@ class _LawNumPy(_NumPyPrinter):
 
 class _LawMatlab(OctaveCodePrinter):
     def _print_Piecewise(self, expr):
-        (a, cond), (b, _) = expr.args
+        (a, cond), rest = expr.args[0], expr.args[1:]
+        other = self._print(rest[0][0]) if len(rest) == 1 else self._print(sp.Piecewise(*rest))
         c = self._print(cond)
-        return f"(({c}) .* ({self._print(a)}) + (~({c})) .* ({self._print(b)}))"
+        return f"(({c}) .* ({self._print(a)}) + (~({c})) .* ({other}))"
 
 
 def law_data(law: Law, matlab_names: dict | None = None) -> dict:

@@ -192,7 +192,7 @@ def matlab_files(compiled: list[CompiledFunction], variant: str, common: dict, r
     if "reduced_terms" in fdata:
         files[f"matlab/{variant}_computed_torque.m"] = render(
             "matlab_computed_torque.m.j2", rig=rig, terms=fdata["reduced_terms"],
-            **dict(data, title=f"{variant}_computed_torque: computed-torque control on the reduced model"))
+            **dict(data, laws=[law_data(law, MATLAB_NAMES) for law in LAWS], title=f"{variant}_computed_torque: computed-torque control on the reduced model"))
     return files
 
 

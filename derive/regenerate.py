@@ -37,6 +37,7 @@ from .kinematics import STATUS
 from .javascript import javascript_files
 from .laws import LAWS, law_data
 from .loop_abi import abi_data
+from .rig_laws import rig_data
 from .matlab import matlab_files
 from .outputs import write_or_check
 from .regressor_codegen import regressor_files
@@ -106,7 +107,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
         out[f"{base}.c"] = render("c_source.c.j2", lead="//", header_name=f"{base}.h", **data)
         # The closed loop (RK4, rig, controllers) over this variant's kernels, one translation unit.
         out[f"{variant}_loop.c"] = render("loop.c.j2", lead="//", model_c=f"{base}.c", abi=abi_data(prefix),
-                                          **dict(data, title=f"fivebar {variant} closed loop"))
+                                          rig=rig_data(prefix), **dict(data, title=f"fivebar {variant} closed loop"))
         _progress(quiet, start, f"printing matlab/{variant}_*.m")
         matlab_common = dict(common, default_parameters=[repr(v) for v in params.vector()],
                              default_source=f"robots/{default_description_path().name}")
@@ -127,7 +128,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
     out["js/viewer.html"] = render("viewer.html.j2", lead=" ", variant="any (fivebar view inlines the robot's)",
                                    title="fivebar viewer page", **common)
     # The loop's interface on the Python side (one file; the structs are the same for every variant).
-    out["laws.py"] = render("laws.py.j2", lead="#", **dict(common, variant="all", title="fivebar closed-loop laws"))
+    out["laws.py"] = render("laws.py.j2", lead="#", rig=rig_data(), **dict(common, variant="all", title="fivebar closed-loop laws"))
     out["loop_abi.py"] = render("loop_abi.py.j2", lead="#", abi=abi_data("{prefix}"),
                                 **dict(common, variant="all", title="fivebar closed-loop interface"))
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",

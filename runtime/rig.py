@@ -266,83 +266,78 @@ class Rig:
         return laws.drive_torque(self.volts, qd, 1.0 if self.drive == "thesis" else 0.0, self.N, self.ktt,
                                  self.amp_gain, self.amp_limit, self.kt, self.R)
 
+    def _law_config(self) -> dict:
+        """The settings of the substep program (generated/laws.py RIG_CONFIG)."""
+        lim = self.joint_limits
+        lo0, hi0, lo1, hi1 = (0.0,) * 4 if lim is None else (float(lim[0, 0]), float(lim[0, 1]), float(lim[1, 0]),
+                                                             float(lim[1, 1]))
+        return {"p": self._p, "assembly": float(self.robot.assembly), "stop_margin": self.stop_margin,
+                "thesis": 1.0 if self.drive == "thesis" else 0.0, "N": self.N, "ktt": self.ktt, "amp_gain": self.amp_gain,
+                "amp_limit": self.amp_limit, "kt": self.kt, "R": self.R, "rest_rate": self.rest_rate,
+                "has_limits": 0.0 if lim is None else 1.0, "lo0": lo0, "hi0": hi0, "lo1": lo1, "hi1": hi1,
+                "h": 1.0 / (self.sample_rate * self.substeps)}
+
+    def _law_state(self) -> dict:
+        """The rig's arrays as the program's state (per joint, flags as 0.0 / 1.0)."""
+        shape = self.batch + (2,)
+        pairs = {"q": self.q, "v": self.qd, "qs": self.q_safe, "stuck": self.stuck, "volts": self.volts,
+                 "visc": self.viscous, "coul": self.coulomb, "stic": self.stiction, "refl": self.reflected}
+        s = {}
+        for name, arr in pairs.items():
+            arr = np.broadcast_to(np.asarray(arr, dtype=float), shape)
+            s[f"{name}0"], s[f"{name}1"] = arr[..., 0].copy(), arr[..., 1].copy()
+        for name in ("crossed0", "crossed1", "slow0", "slow1"):
+            s[name] = np.zeros(self.batch)
+        s["hits"] = np.asarray(self.stop_hits, dtype=float).copy()
+        return s
+
+    def _law_store(self, s: dict) -> None:
+        self.q = np.stack([s["q0"], s["q1"]], axis=-1)
+        self.qd = np.stack([s["v0"], s["v1"]], axis=-1)
+        self.q_safe = np.stack([s["qs0"], s["qs1"]], axis=-1)
+        self.stuck = np.stack([s["stuck0"], s["stuck1"]], axis=-1) > 0.5
+        self.stop_hits = np.asarray(s["hits"]).astype(np.int64)
+
     def _accel(self, q, qd, stuck):
-        """q'' (..., 2) and what it was made of: (acc, M, drive, bias, ok).
+        """q'' (..., 2) and what it was made of: (acc, M, drive, bias, ok) -- the law rig_accel
+        (derive/laws.py) at (q, qd) with the joints ``stuck`` held.
 
         ``ok`` is False where the model could not be evaluated clear of the stop (or the
         state is not finite); acc is 0 there.
         """
         with np.errstate(all="ignore"):
-            terms, status = self._terms_raw(q, qd, self._p, float(self.robot.assembly), self.stop_margin)
-            ok = (status == 0) & np.isfinite(terms).all(axis=-1)
-            terms = np.where(ok[..., None], terms, 0.0)
-            M = terms[..., :4].reshape(terms.shape[:-1] + (2, 2))
-            bias = terms[..., 4:]
-            M = M + self.reflected[..., :, None] * np.eye(2)
-            drive = self._motor_torque_joint_side(qd)
-            free_f = laws.friction_torque(qd, self.viscous, self.coulomb)
-            rhs = drive + free_f - bias
-            det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
-            det = np.where(ok, det, 1.0)
-            a0 = (M[..., 1, 1] * rhs[..., 0] - M[..., 0, 1] * rhs[..., 1]) / det
-            a1 = (M[..., 0, 0] * rhs[..., 1] - M[..., 1, 0] * rhs[..., 0]) / det
-            acc = np.stack([a0, a1], axis=-1)
-            if np.any(stuck):
-                # A stuck joint has q'' = 0; the other obeys its own row: M_ff q''_f = rhs_f.
-                only0, only1 = stuck[..., 0] & ~stuck[..., 1], stuck[..., 1] & ~stuck[..., 0]
-                both = stuck[..., 0] & stuck[..., 1]
-                m00 = np.where(ok, M[..., 0, 0], 1.0)
-                m11 = np.where(ok, M[..., 1, 1], 1.0)
-                acc = np.where(only0[..., None], np.stack([np.zeros_like(a0), rhs[..., 1] / m11], -1), acc)
-                acc = np.where(only1[..., None], np.stack([rhs[..., 0] / m00, np.zeros_like(a0)], -1), acc)
-                acc = np.where(both[..., None], 0.0, acc)
-            ok = ok & np.isfinite(acc).all(axis=-1)
-            acc = np.where(ok[..., None], acc, 0.0)
-        return acc, M, drive, bias, ok
+            out, status = self._terms_raw(q, qd, self._p, float(self.robot.assembly), self.stop_margin)
+            shape = np.broadcast_shapes(np.shape(q), np.shape(qd), np.shape(self.volts))
+            qd = np.broadcast_to(qd, shape)
+            st = np.asarray(stuck, dtype=float)
+            a0, a1, ok, m01, m10, dr0, dr1, b0, b1 = laws.rig_accel(
+                *(out[..., i] for i in range(6)), np.asarray(status, float), self.volts[..., 0], self.volts[..., 1],
+                qd[..., 0], qd[..., 1], 1.0 if self.drive == "thesis" else 0.0, self.N, self.ktt, self.amp_gain,
+                self.amp_limit, self.kt, self.R, self.viscous[..., 0], self.viscous[..., 1], self.coulomb[..., 0],
+                self.coulomb[..., 1], self.reflected[..., 0], self.reflected[..., 1], st[..., 0], st[..., 1])
+            good = ok > 0.5
+            terms = np.where(((status == 0) & np.isfinite(out).all(axis=-1))[..., None], out, 0.0)
+            M = terms[..., :4].reshape(terms.shape[:-1] + (2, 2)) + self.reflected[..., :, None] * np.eye(2)
+        return (np.stack([a0, a1], -1), M, np.stack([dr0, dr1], -1), np.stack([b0, b1], -1), good)
 
-    def _update_sticking(self, crossed):
-        """Karnopp-style sticking: a joint at rest (or whose rate just crossed zero) stays
-        at rest while the friction needed to hold it is within the breakaway torque."""
-        if not np.any(self.stiction > 0):
-            self.stuck[...] = False
-            return
-        slow = (np.abs(self.qd) < self.rest_rate) | crossed | self.stuck
-        if not np.any(slow):
-            self.stuck[...] = False
-            return
-        # What friction must cancel to hold each joint still (the other joint free).
-        acc_free, M, drive, bias, ok = self._accel(self.q, np.where(slow, 0.0, self.qd), np.zeros_like(self.stuck))
-        other = np.stack([M[..., 0, 1] * acc_free[..., 1], M[..., 1, 0] * acc_free[..., 0]], -1)
-        need = drive - bias - other
-        self.stuck = slow & (np.abs(need) <= self.stiction) & (self.stiction > 0) & ok[..., None]
-        self.qd = np.where(self.stuck, 0.0, self.qd)
-
-    def _substep(self, h, crossed):
-        self._update_sticking(crossed)
-        st = self.stuck
-        q, v = self.q, self.qd
-        a1, _, _, _, ok1 = self._accel(q, v, st)
-        a2, _, _, _, ok2 = self._accel(q + h / 2 * v, v + h / 2 * a1, st)
-        a3, _, _, _, ok3 = self._accel(q + h / 2 * (v + h / 2 * a1), v + h / 2 * a2, st)
-        a4, _, _, _, ok4 = self._accel(q + h * (v + h / 2 * a2), v + h * a3, st)
-        # The RK4 update (derive/laws.py), the same as the generated loop's.
-        q_new = laws.rk4_combine(q, v, v + h / 2 * a1, v + h / 2 * a2, v + h * a3, h)
-        v_new = laws.rk4_combine(v, a1, a2, a3, a4, h)
-        ok = ok1 & ok2 & ok3 & ok4 & np.isfinite(q_new).all(axis=-1) & np.isfinite(v_new).all(axis=-1)
-        # The stop: a run whose step met it goes back to where its last accepted step started
-        # (one step clear of the stop, so that it can be driven off again), at rest.
-        self.q_safe = np.where(ok[..., None], q, self.q_safe)
-        self.stop_hits += ~ok
-        self.q = np.where(ok[..., None], q_new, self.q_safe)
-        self.qd = np.where(ok[..., None], v_new, 0.0)
-        if self.joint_limits is not None:
-            lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
-            out = (self.q < lo) | (self.q > hi)
-            if np.any(out):
-                self.q = np.clip(self.q, lo, hi)
-                self.qd = np.where(out, 0.0, self.qd)
-                self.stop_hits += out.any(axis=-1)
-        return (np.sign(self.qd) != np.sign(v)) & (v != 0)
+    def _sample(self, c: dict, s: dict) -> None:
+        """One sample: the substeps of the program (generated/laws.py rig_*, the same blocks
+        as the C loop's), the voltages held. The breakaway decision only where it can change
+        something (without a slow joint or any breakaway torque it is nostick, exactly); once
+        every joint is stuck the rest of the sample repeats itself (same volts) and is skipped."""
+        s["crossed0"][...] = 0.0
+        s["crossed1"][...] = 0.0
+        any_stiction = bool(np.any(self.stiction > 0))
+        with np.errstate(all="ignore"):
+            for _ in range(self.substeps):
+                laws.rig_slow(c, s)
+                if any_stiction and np.any((s["slow0"] > 0.5) | (s["slow1"] > 0.5)):
+                    laws.rig_stick(c, s, self._terms_raw)
+                else:
+                    laws.rig_nostick(c, s)
+                laws.rig_rk4(c, s, self._terms_raw)
+                if np.all((s["stuck0"] > 0.5) & (s["stuck1"] > 0.5)):
+                    break
 
     def stepper(self):
         """A lean ``step(n)`` bound to the rig's present arrays and settings (see CRigEngine.stepper)."""
@@ -355,13 +350,10 @@ class Rig:
         if self._engine is not None:
             self._engine.step(int(n_samples))
             return
-        h = 1.0 / (self.sample_rate * self.substeps)
+        if not n_samples:
+            return
+        c, s = self._law_config(), self._law_state()
         for _ in range(int(n_samples)):
-            crossed = np.zeros_like(self.stuck)
-            for _ in range(self.substeps):
-                crossed = self._substep(h, crossed)
-                if self.stuck.all():
-                    # Every joint stuck: the state is (q, 0) and the rest of the sample (same
-                    # volts) repeats the same test with the same result -- skip it (exact).
-                    break
+            self._sample(c, s)
             self.t += 1.0 / self.sample_rate
+        self._law_store(s)

@@ -1,0 +1,328 @@
+"""The emulated rig's substep, written once: its stages in order, every language's copy printed.
+
+A substep of the rig (runtime/rig.py, the scalar C loop and the lane C loop alike) is the
+program below: blocks of assignments made of the laws of :mod:`fivebar.derive.laws`
+(inlined, not copied) and calls of the model's ``reduced_terms`` (at the stop margin):
+
+- ``slow``: which joints may stick (``rig_slow``);
+- ``stick``: the model at the held rates, ``rig_accel`` with no joint stuck, the breakaway
+  decision (``rig_stick``);
+- ``nostick``: no joint stuck (what ``stick`` gives when no joint is slow or no joint has a
+  breakaway torque: the skeletons skip ``stick`` then, an exact shortcut);
+- ``rk4``: the drive, friction and the model at the four RK4 stages (``rig_accel``), the
+  RK4 update (``rk4_combine``), the stops and the zero crossing (``rig_stop``).
+
+The state of one run is a vector of doubles (``STATE``; flags are 0.0/1.0); the settings
+shared by the runs are ``CONFIG`` (plus the model's p, assembly and the stop margin). From
+the one program are printed: NumPy functions (generated/laws.py, ``rig_<block>(c, s,
+terms)``, broadcasting over the batch), scalar C (``<prefix>_rig_<block>(c, s)``) and lane
+C (``<prefix>_rig_<block>_lanes(c, S)``, S[STATE][FIVEBAR_LANES]: one branch-free loop over
+the lanes per model call, so that the compiler vectorises it). What stays hand-written per
+language is the skeleton: samples, substeps, which blocks to skip, memory layout.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .laws import RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP, RK4_COMBINE, _LawC, _LawNumPy, inline
+
+__all__ = ["STATE", "CONFIG", "BLOCKS", "rig_data"]
+
+#: One run's state, in this order (pairs joint 11, joint 21 adjacent). Read-only per run:
+#: volts (held over the sample), friction, reflected inertia.
+STATE = ("q0", "q1", "v0", "v1", "qs0", "qs1", "stuck0", "stuck1", "crossed0", "crossed1", "slow0", "slow1",
+         "volts0", "volts1", "visc0", "visc1", "coul0", "coul1", "stic0", "stic1", "refl0", "refl1", "hits")
+#: Settings shared by the runs of a batch.
+CONFIG = ("thesis", "N", "ktt", "amp_gain", "amp_limit", "kt", "R", "rest_rate", "has_limits", "lo0", "hi0",
+          "lo1", "hi1", "h")
+
+
+def _v(name):
+    return sp.Symbol(name, real=True)
+
+
+@dataclass(frozen=True)
+class Model:
+    """out, status = reduced_terms(q, qd, p, assembly, stop_margin) inside a block."""
+    q: tuple
+    qd: tuple
+    out: tuple      # 6 symbols
+    status: object  # symbol
+
+
+@dataclass(frozen=True)
+class Block:
+    name: str
+    doc: str
+    ops: tuple      # (symbol, expr) assignments and Model calls, in order
+    writes: tuple   # ((state name, expr), ...) after the ops
+
+
+def _accel(ops, q, qd, stuck, tag):
+    """The model at (q, qd) and the rig's accelerations there (appends to ops)."""
+    out = tuple(_v(f"o{i}_{tag}") for i in range(6))
+    st = _v(f"st_{tag}")
+    ops.append(Model(tuple(q), tuple(qd), out, st))
+    args = {f"o{i}": out[i] for i in range(6)}
+    args.update(st=st, v0=qd[0], v1=qd[1], stuck0=stuck[0], stuck1=stuck[1])
+    args.update({n: _v(n) for n in ("volts0", "volts1", "thesis", "N", "ktt", "amp_gain", "amp_limit", "kt", "R",
+                                    "visc0", "visc1", "coul0", "coul1", "refl0", "refl1")})
+    steps, res = inline(RIG_ACCEL, args, tag)
+    ops.extend(steps)
+    return res
+
+
+def _blocks() -> tuple:
+    S = {n: _v(n) for n in STATE + CONFIG}
+    # slow: which joints may stick.
+    ops, writes = [], []
+    for j in (0, 1):
+        steps, res = inline(RIG_SLOW, {"v": S[f"v{j}"], "rest_rate": S["rest_rate"], "crossed": S[f"crossed{j}"],
+                                       "stuck": S[f"stuck{j}"]}, f"j{j}")
+        ops += steps
+        writes.append((f"slow{j}", res["slow"]))
+    slow = Block("slow", "Which joints may stick (rig_slow).", tuple(ops), tuple(writes))
+    # stick: the model at the held rates, no joint stuck, then the breakaway decision.
+    ops = []
+    hold = []
+    for j in (0, 1):
+        h = _v(f"hold{j}")
+        ops.append((h, sp.Piecewise((0.0, S[f"slow{j}"] > 0.5), (S[f"v{j}"], True))))
+        hold.append(h)
+    free = _accel(ops, (S["q0"], S["q1"]), hold, (0.0, 0.0), "free")
+    steps, res = inline(RIG_STICK, {"slow0": S["slow0"], "slow1": S["slow1"], "drive0": free["drive0"],
+                                    "drive1": free["drive1"], "bias0": free["bias0"], "bias1": free["bias1"],
+                                    "m01": free["m01"], "m10": free["m10"], "af0": free["a0"], "af1": free["a1"],
+                                    "stic0": S["stic0"], "stic1": S["stic1"], "ok": free["ok"], "v0": S["v0"],
+                                    "v1": S["v1"]}, "stick")
+    ops += steps
+    stick = Block("stick", "The breakaway decision at the held rates (rig_accel, rig_stick).", tuple(ops),
+                  (("stuck0", res["stuck0"]), ("stuck1", res["stuck1"]), ("v0", res["w0"]), ("v1", res["w1"])))
+    nostick = Block("nostick", "No joint stuck.", (), (("stuck0", sp.Float(0.0)), ("stuck1", sp.Float(0.0))))
+    # rk4: four stages of the drive, friction and the model; the update; the stops.
+    ops = []
+    q, v, h = (S["q0"], S["q1"]), (S["v0"], S["v1"]), S["h"]
+    stuck = (S["stuck0"], S["stuck1"])
+    acc, oks, points = [], [], []
+    x, w = q, v
+    for k, (cq, cv) in enumerate(((None, None), (h / 2, h / 2), (h / 2, h / 2), (h, h))):
+        if k:
+            # Stage k+1 from stage k's slope: x = q + c w_k, w = v + c a_k (zero-order hold: the volts).
+            x = tuple(_v(f"x{j}_s{k + 1}") for j in (0, 1))
+            w_new = tuple(_v(f"w{j}_s{k + 1}") for j in (0, 1))
+            for j in (0, 1):
+                ops.append((x[j], q[j] + cq * w[j]))
+                ops.append((w_new[j], v[j] + cv * acc[-1][j]))
+            w = w_new
+        points.append(w)
+        res = _accel(ops, x, w, stuck, f"s{k + 1}")
+        acc.append((res["a0"], res["a1"]))
+        oks.append(res["ok"])
+    new = {}
+    for j in (0, 1):
+        steps, r1 = inline(RK4_COMBINE, {"x": q[j], "k1": v[j], "k2": points[1][j], "k3": points[2][j],
+                                         "k4": points[3][j], "h": h}, f"q{j}")
+        ops += steps
+        steps, r2 = inline(RK4_COMBINE, {"x": v[j], "k1": acc[0][j], "k2": acc[1][j], "k3": acc[2][j],
+                                         "k4": acc[3][j], "h": h}, f"v{j}")
+        ops += steps
+        new[f"qn{j}"], new[f"vn{j}"] = r1["x_new"], r2["x_new"]
+    args = dict(new, q0=q[0], q1=q[1], v0=v[0], v1=v[1], ok1=oks[0], ok2=oks[1], ok3=oks[2], ok4=oks[3])
+    args.update({n: S[n] for n in ("qs0", "qs1", "hits", "has_limits", "lo0", "hi0", "lo1", "hi1")})
+    steps, res = inline(RIG_STOP, args, "stop")
+    ops += steps
+    rk4 = Block("rk4", "One RK4 substep of the rig under the held volts, then the stops (rig_accel, rk4_combine, "
+                "rig_stop).", tuple(ops),
+                (("q0", res["p0"]), ("q1", res["p1"]), ("v0", res["w0"]), ("v1", res["w1"]), ("qs0", res["ps0"]),
+                 ("qs1", res["ps1"]), ("hits", res["hits2"]), ("crossed0", res["crossed0"]),
+                 ("crossed1", res["crossed1"])))
+    return (slow, stick, nostick, rk4)
+
+
+BLOCKS = _blocks()
+
+
+def _free(expr) -> set:
+    return {s.name for s in sp.sympify(expr).free_symbols}
+
+
+def _uses(op) -> set:
+    if isinstance(op, Model):
+        return set().union(*(_free(e) for e in op.q + op.qd))
+    return _free(op[1])
+
+
+def _defines(op) -> list:
+    if isinstance(op, Model):
+        return [s.name for s in op.out] + [op.status.name]
+    return [op[0].name]
+
+
+def _prune(block: Block) -> Block:
+    """Without the assignments nothing reads (a law's outputs a stage does not need): C
+    would warn of unused variables. A model call stays when any of its outputs is read."""
+    need = set().union(*(_free(e) for _, e in block.writes)) if block.writes else set()
+    kept = []
+    for op in reversed(block.ops):
+        if isinstance(op, Model):
+            used = [o for o in op.out if o.name in need]
+            if used or op.status.name in need:
+                kept.append(op)
+                need |= _uses(op)
+        elif op[0].name in need:
+            kept.append(op)
+            need |= _uses(op)
+    return Block(block.name, block.doc, tuple(reversed(kept)), block.writes)
+
+
+def _model_lines(cp, op: Model, prefix: str, need: set) -> list:
+    tag = op.status.name
+    lines = [f"double qq_{tag}[2], vv_{tag}[2], out_{tag}[6];"]
+    lines += [f"qq_{tag}[{j}] = {cp.doprint(op.q[j])};" for j in (0, 1)]
+    lines += [f"vv_{tag}[{j}] = {cp.doprint(op.qd[j])};" for j in (0, 1)]
+    call = f"{prefix}_reduced_terms_lane(qq_{tag}, vv_{tag}, c->p, c->assembly, c->stop_margin, out_{tag})"
+    lines.append(f"const double {tag} = {call};" if tag in need else f"(void){call};")
+    lines += [f"const double {o.name} = out_{tag}[{i}];" for i, o in enumerate(op.out) if o.name in need]
+    return lines
+
+
+def _scalar_c(block: Block, prefix: str) -> list:
+    """The block as one C function on one run's state s[STATE]."""
+    cp = _LawC()
+    block = _prune(block)
+    lines = []
+    used = set().union(set(), *(_uses(op) for op in block.ops), *(_free(e) for _, e in block.writes))
+    for n in STATE:
+        if n in used:
+            lines.append(f"const double {n} = s[{prefix.upper()}_RS_{n}];")
+    for n in CONFIG:
+        if n in used:
+            lines.append(f"const double {n} = c->{n};")
+    for op in block.ops:
+        if isinstance(op, Model):
+            lines += _model_lines(cp, op, prefix, used)
+        else:
+            lines.append(f"const double {op[0].name} = {cp.doprint(op[1])};")
+    lines += [f"s[{prefix.upper()}_RS_{n}] = {cp.doprint(e)};" for n, e in block.writes]
+    return lines
+
+
+def _segments(block: Block) -> list:
+    """The ops cut before every model call that has ops before it: one lane loop each. A
+    model's inputs that are not plain state are computed in the loop before (and reach it
+    through lane arrays): the compiler must not see a constant input on one side of a select
+    (a held rate of 0), or it threads the model's input checks into branches, and the loop
+    no longer vectorises."""
+    ops = []
+    for op in block.ops:
+        if isinstance(op, Model):
+            tag = op.status.name
+            ins = []
+            for j, x in enumerate(op.q + op.qd):
+                if isinstance(x, sp.Symbol) and x.name in STATE:
+                    ins.append(x)
+                else:
+                    s = _v(f"in{j}_{tag}")
+                    ops.append((s, x))
+                    ins.append(s)
+            op = Model(tuple(ins[:2]), tuple(ins[2:]), op.out, op.status)
+        ops.append(op)
+    segs, cur = [], []
+    for op in ops:
+        if isinstance(op, Model) and cur:
+            segs.append(cur)
+            cur = []
+        cur.append(op)
+    segs.append(cur)
+    return segs
+
+
+def _lane_c(block: Block, prefix: str) -> dict:
+    """The block across the lanes: S[STATE][FIVEBAR_LANES]; values that cross from one
+    loop to the next are lane arrays (T_<name>[FB_L])."""
+    cp = _LawC()
+    block = _prune(block)
+    used = set().union(set(), *(_uses(op) for op in block.ops), *(_free(e) for _, e in block.writes))
+    segs = _segments(block)
+    where = {}
+    for i, seg in enumerate(segs):
+        for op in seg:
+            for n in _defines(op):
+                where[n] = i
+    last = len(segs) - 1
+    need = [set() for _ in segs]
+    for i, seg in enumerate(segs):
+        for op in seg:
+            need[i] |= _uses(op)
+    need[last] |= set().union(*(_free(e) for _, e in block.writes)) if block.writes else set()
+    crossing = sorted({n for i in range(len(segs)) for n in need[i] if n in where and where[n] < i},
+                      key=lambda n: (where[n], n))
+    loops = []
+    for i, seg in enumerate(segs):
+        body = []
+        defined_here = {n for op in seg for n in _defines(op)}
+        for n in STATE:
+            if n in need[i]:
+                body.append(f"const double {n} = S[{prefix.upper()}_RS_{n}][l];")
+        for n in crossing:
+            if n in need[i] and where[n] < i:
+                body.append(f"const double {n} = T_{n}[l];")
+        for op in seg:
+            if isinstance(op, Model):
+                body += _model_lines(cp, op, prefix, used)
+            else:
+                body.append(f"const double {op[0].name} = {cp.doprint(op[1])};")
+        body += [f"T_{n}[l] = {n};" for n in crossing if n in defined_here]
+        if i == last:
+            # Into lane arrays of their own, copied into S by a loop after: a write of a value
+            # that may be the one just read from the same slot (q_safe kept, a rate not
+            # stuck) would become a conditional store, which keeps the loop from vectorising.
+            body += [f"W_{n}[l] = {cp.doprint(e)};" for n, e in block.writes]
+        loops.append(body)
+    # The settings are read once, before the loops: a load through c inside a select's arm
+    # could trap, which would keep the compiler from if-converting (and vectorising) the loop.
+    config = [f"const double {n} = c->{n};" for n in CONFIG if n in set().union(*need)]
+    return {"temps": crossing, "loops": loops, "config": config,
+            "writes": [{"name": n, "index": f"{prefix.upper()}_RS_{n}"} for n, _ in block.writes]}
+
+
+def _numpy(block: Block) -> list:
+    pp = _LawNumPy()
+    block = _prune(block)
+    lines = []
+    used = set().union(set(), *(_uses(op) for op in block.ops), *(_free(e) for _, e in block.writes))
+    for n in STATE:
+        if n in used:
+            lines.append(f"{n} = s[\"{n}\"]")
+    for n in CONFIG:
+        if n in used:
+            lines.append(f"{n} = c[\"{n}\"]")
+    for op in block.ops:
+        if isinstance(op, Model):
+            tag = op.status.name
+            q = ", ".join(pp.doprint(e) for e in op.q)
+            qd = ", ".join(pp.doprint(e) for e in op.qd)
+            lines.append(f"out_{tag}, {tag} = terms(_pair({q}), _pair({qd}), c[\"p\"], c[\"assembly\"], c[\"stop_margin\"])")
+            lines.append(f"{tag} = np.asarray({tag}, dtype=float)")
+            lines += [f"{o.name} = out_{tag}[..., {i}]" for i, o in enumerate(op.out)]
+        else:
+            lines.append(f"{op[0].name} = {pp.doprint(op[1])}")
+    # A constant is written batch-shaped (like the state it replaces).
+    lines += [f"s[\"{n}\"] = np.full_like(s[\"q0\"], {pp.doprint(e)})" if not _free(e) else f"s[\"{n}\"] = {pp.doprint(e)}"
+              for n, e in block.writes]
+    return lines
+
+
+def rig_data(prefix: str | None = None) -> dict:
+    """Template data: the state and settings, and each block printed (C needs the prefix)."""
+    blocks = []
+    for b in BLOCKS:
+        d = {"name": b.name, "doc": b.doc, "numpy": _numpy(b),
+             "n_models": sum(isinstance(op, Model) for op in b.ops)}
+        if prefix is not None:
+            d["c"] = _scalar_c(b, prefix)
+            d["lanes"] = _lane_c(b, prefix)
+        blocks.append(d)
+    return {"state": list(STATE), "config": list(CONFIG), "blocks": blocks}

@@ -1,0 +1,100 @@
+"""The rig's substep written once (derive/rig_laws.py): the NumPy rig, the scalar C loop and the
+lane C loop run the same program, and none of them carries its own sticking, stops or stages."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fivebar
+from fivebar.generated import laws
+from fivebar.runtime.control import PID
+from fivebar.runtime.engine import CRigEngine
+from fivebar.runtime.experiment import run_on_rig
+from fivebar.runtime.rig import Rig
+
+ROOT = Path(fivebar.__file__).resolve().parent
+#: Words of the rig's laws that only the program may spell out (derive/laws.py prints them).
+LAW_WORDS = ("need", "_law_drive_torque(", "_law_friction_torque(", "lim_lo", "only1", "CROSSED", "STIC")
+
+
+def _source(rel: str) -> str:
+    for base in (ROOT, ROOT.parent):
+        if (base / rel).is_file():
+            return (base / rel).read_text()
+    raise FileNotFoundError(rel)
+
+
+def test_the_rig_laws_are_written_only_in_the_derivation():
+    """rig.py and the loop template keep the skeleton (samples, substeps, skips, layout) and call
+    the printed program; the sticking, stop and drive arithmetic is nowhere else."""
+    template = _source("templates/loop.c.j2")
+    rig = _source("runtime/rig.py")
+    for word in LAW_WORDS:
+        assert word not in template, word
+    for word in ("friction_torque(", "np.clip(self.q", "need =", "q_new", "rk4_combine("):
+        assert word not in rig, word
+    for block in ("slow", "stick", "nostick", "rk4"):
+        assert f"laws.rig_{block}(" in rig
+        assert f"{{{{ prefix }}}}_rig_{block}(" in template and f"{{{{ prefix }}}}_rig_{block}_lanes(" in template
+    assert laws.RIG_BLOCKS == ("slow", "stick", "nostick", "rk4")
+    loop = _source("generated/physical_loop.c")
+    # Each block printed twice in C (one run, the lanes), from the one program.
+    for block in laws.RIG_BLOCKS:
+        assert loop.count(f"void fivebar_physical_rig_{block}(") == 1
+        assert loop.count(f"void fivebar_physical_rig_{block}_lanes(") == 1
+
+
+def _rigs(robot, lanes: bool):
+    # 11 runs: a short last group of lanes; breakaway torques high enough that joints stick.
+    stiction = np.linspace(0.0, 0.06, 11)[:, None] * [1.0, 1.3]
+    rig = Rig(robot, batch=(11,), substeps=4, engine="c", stiction=stiction, coulomb=0.5 * stiction)
+    rig._engine.lanes = lanes
+    return rig
+
+
+def test_lanes_and_one_run_at_a_time_agree_with_sticking_and_stops(robot):
+    """The lane print and the scalar print of the program: the same runs, the same stops and
+    sticking. Set-points across the workspace drive some runs into the singularity stop."""
+    sp = np.radians(np.stack([np.linspace(60, 175, 11), np.linspace(120, 5, 11)], axis=-1))
+    kp = np.linspace(0.2, 2.5, 11)[:, None] * [1.0, 1.0]
+    out = {}
+    for lanes in (True, False):
+        rig = _rigs(robot, lanes)
+        pid = PID(kp, 0.5 * kp, 0.02 * kp, dt=1.0 / rig.sample_rate)
+        traj = run_on_rig(rig, pid, sp, 0.4)
+        out[lanes] = (traj, rig.stop_hits.copy(), rig.stuck.copy())
+    (a, hits_a, stuck_a), (b, hits_b, stuck_b) = out[True], out[False]
+    assert np.abs(a.q - b.q).max() <= 1e-12 and np.abs(a.u - b.u).max() <= 1e-12
+    assert np.array_equal(hits_a, hits_b) and np.array_equal(stuck_a, stuck_b)
+    assert hits_a.max() > 0  # the stop was met
+    assert stuck_a.any() or np.any(np.all(a.qd[-50:] == 0.0, axis=0))  # and joints stuck
+
+
+def test_the_numpy_rig_runs_the_same_program_as_the_c_loop(robot):
+    """Rig.step in NumPy (generated/laws.py rig_*) against the C loop on a short run with
+    sticking, a stop and joint limits (the stops of the description and the singularity)."""
+    states = []
+    for engine in ("numpy", "c"):
+        rig = Rig(robot, batch=(3,), substeps=3, engine=engine, stiction=[[0.0, 0.0], [0.03, 0.03], [0.08, 0.08]],
+                  coulomb=[[0.0, 0.0], [0.01, 0.01], [0.01, 0.01]])
+        rig.joint_limits = np.radians([[100.0, 160.0], [10.0, 80.0]])
+        for k in range(250):
+            rig.write_volts(np.array([[8.0, -6.0], [0.3, 0.2], [-8.0, 8.0]]) * (1.0 if k < 180 else np.cos(k / 10.0)))
+            rig.step()
+        states.append((rig.q.copy(), rig.qd.copy(), rig.stop_hits.copy(), rig.stuck.copy()))
+    (q1, v1, h1, s1), (q2, v2, h2, s2) = states
+    assert np.abs(q1 - q2).max() <= 1e-9 and np.abs(v1 - v2).max() <= 1e-7
+    assert np.array_equal(h1, h2) and np.array_equal(s1, s2)
+    assert h1.max() > 0
+    lo, hi = np.radians([100.0, 10.0]), np.radians([160.0, 80.0])
+    assert np.all(q1 >= lo - 1e-12) and np.all(q1 <= hi + 1e-12)
+
+
+@pytest.mark.parametrize("block", ["slow", "stick", "nostick", "rk4"])
+def test_each_block_is_printed_branch_free_for_the_lanes(block):
+    """The lane print has no if: selects only (what lets the compiler vectorise it)."""
+    loop = _source("generated/thesis_loop.c")
+    start = loop.index(f"void fivebar_thesis_rig_{block}_lanes(")
+    body = loop[start:loop.index("\n}\n", start)]
+    assert " if (" not in body and "?" in body or block == "nostick"
+    assert CRigEngine.lanes is True
