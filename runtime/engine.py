@@ -277,7 +277,7 @@ class CRigEngine:
                     and other.assembly == self.rig.robot.assembly)
         return False
 
-    def run(self, controller, setpoint, n: int, velocity_cutoff: float) -> Trajectory:
+    def run(self, controller, setpoint, n: int, velocity_cutoff: float, log_every: int = 1) -> Trajectory:
         rig = self.rig
         B, st = self._state()
         shape = rig.batch + (2,)
@@ -301,7 +301,9 @@ class CRigEngine:
             refl = _c64(controller.reflected, shape).reshape(B, 2)
             tol = controller.robot.singular_tol
         velocity_alpha = float(laws.filter_coefficient(velocity_cutoff, dt))
-        q_log = np.empty((n + 1, B, 2))
+        keep = np.array(log_steps(n, log_every))
+        n_log = len(keep)
+        q_log = np.empty((n_log, B, 2))
         qd_log = np.empty_like(q_log)
         u_log = np.empty_like(q_log)
         status = np.zeros(B, dtype=np.intc)
@@ -314,27 +316,29 @@ class CRigEngine:
         ctl = ABI.Controller(ctrl=ctrl, kp=_ptr(kp), ki=_ptr(ki), kd=_ptr(kd), alpha=float(alpha), c_ktt=float(c_ktt),
                              c_N=float(c_N), v_limit=float(v_limit), ctrl_reflected=_ptr(refl), singular_tol=float(tol),
                              velocity_alpha=float(velocity_alpha))
-        record = ABI.RunLog(n=int(n), n_sp=int(n_sp), sp=_ptr(sp), q_log=_ptr(q_log), qd_log=_ptr(qd_log),
+        record = ABI.RunLog(n=int(n), n_sp=int(n_sp), log_every=int(log_every), n_log=n_log, sp=_ptr(sp),
+                            q_log=_ptr(q_log), qd_log=_ptr(qd_log),
                             u_log=_ptr(u_log), status=_ptr(status), failed_at=_ptr(failed_at))
         if fn is self.loop._rig_run_lanes and B >= 2 * LANE_ALIGN and thread_count(self.threads) > 1:
             _run_lane_groups(fn, B, cfg, st, ctl, record, (kp, ki, kd, refl), sp, (q_log, qd_log, u_log), status, failed_at,
-                             int(n), self.threads)
+                             n_log, self.threads)
         else:
             fn(B, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(ctl), ctypes.byref(record))
         self._store(st)
         rig.volts = st["volts"].reshape(shape)
         rig.t += n * dt
-        t = np.arange(n + 1) * dt
-        traj = Trajectory(t, q_log.reshape((n + 1,) + shape), qd_log.reshape((n + 1,) + shape),
-                          u_log.reshape((n + 1,) + shape))
+        t = keep * dt
+        traj = Trajectory(t, q_log.reshape((n_log,) + shape), qd_log.reshape((n_log,) + shape),
+                          u_log.reshape((n_log,) + shape))
         if status.any():
             first = int(np.argmax(status != 0))
             k = int(failed_at[first])
             where = tuple(int(i) for i in np.unravel_index(first, rig.batch)) if rig.batch else ()
-            cause = ConfigurationError(traj.q[(k,) + where], where, int(np.count_nonzero(status)),
+            upto = int(np.count_nonzero(keep <= k))  # the rows of the samples up to the failed one
+            cause = ConfigurationError(traj.q[(upto - 1,) + where], where, int(np.count_nonzero(status)),
                                        f"the model-based controller could not evaluate the model at sample {k}")
             if B == 1:
-                traj = Trajectory(t[: k + 1], traj.q[: k + 1], traj.qd[: k + 1], traj.u[: k + 1])
+                traj = Trajectory(t[:upto], traj.q[:upto], traj.qd[:upto], traj.u[:upto])
             raise SimulationError(traj, cause, status.reshape(rig.batch), failed_at.reshape(rig.batch))
         return traj
 
@@ -346,15 +350,15 @@ def _copy_struct(struct):
     return copy
 
 
-def _run_lane_groups(fn, B, cfg, st, ctl, record, gains, sp, logs, status, failed_at, n, threads):
+def _run_lane_groups(fn, B, cfg, st, ctl, record, gains, sp, logs, status, failed_at, n_log, threads):
     """rig_run_lanes over lane-aligned groups of the B runs, one group per thread (ctypes
     releases the GIL). The per-run arrays are passed at their group's offset; the set-points
-    and the logs (time-major: (n_sp | n + 1, B, 2)) are per group and copied in / out."""
+    and the logs (time-major: (n_sp | n_log, B, 2)) are per group and copied in / out."""
     kp, ki, kd, refl = gains
 
     def group(s, e):
         g_sp = np.ascontiguousarray(sp[:, s:e])
-        g_logs = [np.empty((n + 1, e - s, 2)) for _ in logs]
+        g_logs = [np.empty((n_log, e - s, 2)) for _ in logs]
         io = ABI.RigIo(*(st[k][s:e].ctypes.data for k in ABI.FIELD_ORDER["rig_io"]))
         c, rec = _copy_struct(ctl), _copy_struct(record)
         c.kp, c.ki, c.kd, c.ctrl_reflected = (a[s:e].ctypes.data for a in (kp, ki, kd, refl))

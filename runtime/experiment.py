@@ -138,7 +138,8 @@ def _state(value, name, what):
     return arr
 
 
-def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff: float | None = None) -> Trajectory:
+def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff: float | None = None,
+               log_every: int = 1) -> Trajectory:
     """Run ``controller`` on ``rig`` for ``duration`` s; one sample per board period.
 
     The controller sees the encoder angles (quantised) and, for model-based control, a
@@ -150,11 +151,14 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
     returns NaN volts, ...) raises SimulationError with the log up to the last sample.
     A :class:`PID`'s period ``dt`` must be the board's (ArgumentError otherwise).
     ``velocity_cutoff`` (Hz) of the rate estimate: by default the description's
-    (``[control] velocity_cutoff``, 50 Hz).
+    (``[control] velocity_cutoff``, 50 Hz). ``log_every`` k keeps every k-th sample and the
+    last (as :func:`ideal_pid`'s): rows at samples 0, k, 2k, ..., n; u at a row is the
+    volts written at that sample (at the last, the last volts written). A failed run's log
+    keeps the rows up to its failed sample.
     """
     if velocity_cutoff is None and isinstance(rig, Rig):
         velocity_cutoff = rig.robot.parameters.velocity_cutoff
-    validation.rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff)
+    validation.rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff, log_every)
     if not (isinstance(duration, (int, float, np.floating, np.integer)) and np.isfinite(duration) and duration >= 0):
         raise ValueError(f"duration must be a non-negative number of seconds, got {duration!r}")
     if not (np.isfinite(velocity_cutoff) and velocity_cutoff > 0):
@@ -172,33 +176,42 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
         controller.bind(rig.robot.parameters)
     engine = getattr(rig, "_engine", None)
     if engine is not None and engine.supports(controller):
-        return engine.run(controller, sp_at if series is None else series, n, velocity_cutoff)
-    t = np.empty(n + 1)
-    q = np.empty((n + 1,) + rig.q.shape)
+        return engine.run(controller, sp_at if series is None else series, n, velocity_cutoff, int(log_every))
+    keep = log_steps(n, int(log_every))
+    row_of = {s: i for i, s in enumerate(keep)}
+    t = np.array(keep, dtype=float) * dt
+    q = np.empty((len(keep),) + rig.q.shape)
     qd = np.empty_like(q)
     u = np.zeros_like(q)
-    t[0], q[0], qd[0] = 0.0, rig.q, rig.qd
+    q[0], qd[0] = rig.q, rig.qd
+    last_u = np.zeros(rig.q.shape)
     q_meas = rig.counts_to_angles(rig.encoder_counts())
     rate = np.zeros_like(q_meas)
     alpha = float(laws.filter_coefficient(velocity_cutoff, dt))
     controller.reset()
     for k in range(n):
         target = sp_at if series is None else series[min(k, len(series) - 1)]
+        prev_u = last_u
         try:
             if isinstance(controller, PID):
                 volts = controller.volts(target, q_meas)
             else:
                 volts = controller.volts(target, q_meas, rate)
-            u[k] = rig.write_volts(volts)
+            last_u = np.array(rig.write_volts(volts), dtype=float)
+            if k in row_of:
+                u[row_of[k]] = last_u
             rig.step()
         except Exception as exc:  # noqa: BLE001 - the log is kept, the cause travels with it
-            u[k] = u[k - 1] if k else 0.0
-            raise SimulationError(Trajectory(t[: k + 1], q[: k + 1], qd[: k + 1], u[: k + 1]), exc) from exc
+            upto = sum(1 for s in keep if s <= k)
+            if k in row_of:
+                u[row_of[k]] = prev_u if k else 0.0
+            raise SimulationError(Trajectory(t[:upto], q[:upto], qd[:upto], u[:upto]), exc) from exc
         new = rig.counts_to_angles(rig.encoder_counts())
         rate = rate + alpha * ((new - q_meas) / dt - rate)
         q_meas = new
-        t[k + 1], q[k + 1], qd[k + 1] = (k + 1) * dt, rig.q, rig.qd
-    u[n] = u[n - 1] if n else 0.0
+        if k + 1 in row_of:
+            q[row_of[k + 1]], qd[row_of[k + 1]] = rig.q, rig.qd
+    u[-1] = last_u if n else 0.0
     return Trajectory(t, q, qd, u)
 
 

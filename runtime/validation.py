@@ -429,7 +429,7 @@ def rig_arguments(batch, robot=None, q0=None, drive="thesis", engine="auto", enc
     return batch
 
 
-def rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff=50.0) -> None:
+def rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff=50.0, log_every=1) -> None:
     """run_on_rig(...)'s set-point (constant or one row per sample) and controller gains
     against the rig's batch, the controller's period against the board's, and the log's size."""
     if not _is_a(rig, "fivebar.runtime.rig", "Rig"):
@@ -455,8 +455,10 @@ def rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff=50.0)
     if not steps <= MAX_STEPS:
         raise RunTooLargeError("duration", math.inf, available_memory(),
                                f"run_on_rig: {steps:.4g} samples is beyond what a run can take; run shorter")
-    check_run_size("run_on_rig", round(steps) + 1, tuple(rig.batch), 4,
-                   "shorten the run (duration), or split the batch into smaller rigs")
+    log_every = whole_number(log_every, "log_every", 1, MAX_STEPS)
+    check_run_size("run_on_rig", log_rows(round(steps), log_every), tuple(rig.batch), 4,
+                   "log less often (log_every), shorten the run (duration), or split the batch into smaller rigs",
+                   steps=round(steps))
 
 
 def controller_arguments(what: str, robot=None, dt=_MISSING, mode=_MISSING, **named) -> None:

@@ -98,3 +98,58 @@ def test_each_block_is_printed_branch_free_for_the_lanes(block):
     body = loop[start:loop.index("\n}\n", start)]
     assert " if (" not in body and "?" in body or block == "nostick"
     assert CRigEngine.lanes is True
+
+
+@pytest.mark.parametrize("engine, lanes", [("numpy", False), ("c", False), ("c", True)])
+def test_a_decimated_rig_log_keeps_the_rows_of_the_full_one(robot, engine, lanes):
+    """run_on_rig(log_every=k): the rows of samples 0, k, 2k, ... and the last of the full log,
+    in NumPy, the scalar C loop and the lanes (ideal_pid's log_every rule)."""
+    def run(log_every):
+        rig = Rig(robot, batch=(3,), engine=engine)
+        if rig._engine is not None:
+            rig._engine.lanes = lanes
+        pid = PID(*(np.full((3, 2), g) for g in (1.7, 5.0, 0.1)), dt=1e-3)
+        return run_on_rig(rig, pid, np.radians([[140.0, 40.0], [133.4, 41.7], [120.0, 60.0]]), 0.057,
+                          log_every=log_every)
+    full, part = run(1), run(10)
+    rows = list(range(0, 58, 10)) + [57]
+    assert part.q.shape == (len(rows), 3, 2) and np.allclose(part.t, np.array(rows) * 1e-3)
+    for name in ("q", "qd", "u"):
+        assert np.array_equal(getattr(part, name), getattr(full, name)[rows]), name
+
+
+def test_run_size_accounts_for_the_decimation(robot):
+    from fivebar.runtime import validation
+    from fivebar.runtime.errors import RunTooLargeError
+    rig = Rig(robot, batch=(1000,), engine="numpy")
+    pid = PID(np.ones((1000, 2)), np.zeros((1000, 2)), np.zeros((1000, 2)), dt=1e-3)
+    sp = np.full((1000, 2), 2.0)
+    budget = validation.run_bytes(10_001, (1000,), 4)
+    saved = validation.MEMORY_BUDGET
+    validation.MEMORY_BUDGET = int(budget * 0.5)
+    try:
+        with pytest.raises(RunTooLargeError, match=r"log_every >= 3 fits"):
+            validation.rig_run_arguments(rig, pid, sp, 10.0, 50.0, 1)
+        validation.rig_run_arguments(rig, pid, sp, 10.0, 50.0, 4)  # 2501 rows fit
+    finally:
+        validation.MEMORY_BUDGET = saved
+
+
+def test_the_readme_states_the_measured_counts():
+    """README's #15 figures: the widest loop entry point (from the one field list) and the lane
+    loops vectorised (bench/lane_vectorisation.json), not typed by hand."""
+    import json
+    import re
+
+    from fivebar.generated import loop_abi
+    readme = _source("README.md")
+    widest = max(len(args) for _, args in loop_abi.ENTRY_POINTS.values())
+    assert re.search(rf"Widest loop entry point: {widest} arguments", readme)
+    record = json.loads((ROOT.parent / "bench" / "lane_vectorisation.json").read_text()) \
+        if (ROOT.parent / "bench" / "lane_vectorisation.json").is_file() else None
+    if record is None:
+        pytest.skip("bench/ is not installed with the package")
+    after, before = record["after"], record["before"]
+    assert after["vectorised"] == sum(r["vectorised"] for r in after["loops"])
+    assert (f"{after['vectorised']} of {after['lane_loops']}\n  lane loops vectorised, was "
+            f"{before['vectorised']} of {before['lane_loops']}") in readme

@@ -61,7 +61,7 @@ int main(void)
                 ctl.alpha = 1.0 - exp(-2 * 3.141592653589793 * 200 * 1e-3); ctl.c_ktt = 98.7745; ctl.c_N = 50.0;
                 ctl.v_limit = 10.0; ctl.ctrl_reflected = cref; ctl.singular_tol = 1e-4;
                 ctl.velocity_alpha = 1.0 - exp(-2 * 3.141592653589793 * 50 * 1e-3);
-                record.n = N_SAMPLES; record.n_sp = 1; record.sp = sp; record.q_log = q_log; record.qd_log = qd_log;
+                record.n = N_SAMPLES; record.n_sp = 1; record.log_every = 1; record.n_log = N_SAMPLES + 1; record.sp = sp; record.q_log = q_log; record.qd_log = qd_log;
                 record.u_log = u_log; record.status = status; record.failed_at = failed_at;
                 (lanes ? fivebar_physical_rig_run_lanes : fivebar_physical_rig_run)(B, &cfg, &io, &ctl, &record);
             }
