@@ -4,17 +4,20 @@ The same path as the reduced model (derive/regenerate.py): one CSE over the modu
 functions (derive/codegen.py), the NumPy and C templates, the MATLAB printer
 (derive/matlab.py). Files per variant: ``<variant>_fullcoord.py``, ``<variant>_fullcoord.c``,
 ``<variant>_fullcoord.h``, ``<variant>_fullcoord_loop.c`` (RK4 with projection over the
-kernels, templates/fullcoord_loop.c.j2) and ``matlab/<variant>_fullcoord_<function>.m``.
+kernels, templates/fullcoord_loop.c.j2) and ``matlab/<variant>_fullcoord_<function>.m``; once
+for all variants (:func:`fullcoord_abi_file`) ``fullcoord_abi.py``, the loop's interface on
+the Python side (the structs of derive/loop_abi.py's FULLCOORD_STRUCTS).
 """
 from __future__ import annotations
 
 from .codegen import compile_module, extended_data, function_data
 from .fullcoord import extension_spec, fullcoord_extended_parameters, fullcoord_functions
+from .loop_abi import fullcoord_abi_data
 from fivebar.contract import SINGULAR_TOL_MIN
 
 from .matlab import _num, matlab_function_data
 
-__all__ = ["fullcoord_files", "PREFIX"]
+__all__ = ["fullcoord_files", "fullcoord_abi_file", "PREFIX"]
 
 PREFIX = "fivebar"
 
@@ -39,7 +42,9 @@ def fullcoord_files(variant: str, common: dict, render, n_params: int, singular_
         f"{base}.py": render("numpy_module.py.j2", lead="#", **data),
         f"{base}.h": render("c_header.h.j2", lead="//", guard=f"{prefix.upper()}_H", **data),
         f"{base}.c": render("c_source.c.j2", lead="//", header_name=f"{base}.h", **data),
-        f"{base}_loop.c": render("fullcoord_loop.c.j2", lead="//", model_c=f"{base}.c",
+        # Its interface from the one field list (derive/loop_abi.py; generated/fullcoord_abi.py beside it).
+        f"{base}_loop.c": render("fullcoord_loop.c.j2", lead="//", model_c=f"{base}.c", abi=fullcoord_abi_data(prefix),
+                                 abi_module="fullcoord_abi.py",
                                  **dict(data, title=f"fivebar {variant} full-coordinate simulation loop")),
     }
     ext = compile_module([extension_spec(variant)])[0]
@@ -55,3 +60,11 @@ def fullcoord_files(variant: str, common: dict, render, n_params: int, singular_
     rows = [{"variant": f"{variant} (full coordinates)", "name": f["name"], "before": f["ops_before"],
              "after": f["ops_after"], "steps": len(f["steps"]), "old_before": "-", "old_after": "-"} for f in fdata]
     return out, rows
+
+
+def fullcoord_abi_file(common: dict, render) -> dict[str, str]:
+    """{"fullcoord_abi.py": text}: the ctypes structures, signatures and layout of the
+    full-coordinate loop's structs (the same for every variant; "{prefix}" to fill)."""
+    return {"fullcoord_abi.py": render("loop_abi.py.j2", lead="#", abi=fullcoord_abi_data("{prefix}"),
+                                       abi_loop="<variant>_fullcoord_loop.c",
+                                       **dict(common, variant="all", title="fivebar full-coordinate loop interface"))}

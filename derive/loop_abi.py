@@ -15,7 +15,7 @@ only reads through them). Arrays behind the pointers are run-major (run r, joint
 """
 from __future__ import annotations
 
-__all__ = ["STRUCTS", "ENTRY_POINTS", "abi_data"]
+__all__ = ["STRUCTS", "ENTRY_POINTS", "abi_data", "FULLCOORD_STRUCTS", "FULLCOORD_ENTRY_POINTS", "fullcoord_abi_data"]
 
 #: struct name -> [(field, C type, meaning)]
 STRUCTS = {
@@ -134,16 +134,17 @@ def _field(name: str, ctype: str, meaning: str) -> dict:
             "meaning": meaning}
 
 
-def abi_data(prefix: str) -> dict:
-    """Template data: structs (C typedef name, Python class name, fields) and entry points."""
+def abi_data(prefix: str, struct_list: dict = STRUCTS, entry_points: dict = ENTRY_POINTS) -> dict:
+    """Template data: structs (C typedef name, Python class name, fields) and entry points
+    (of the reduced loop unless ``struct_list`` and ``entry_points`` name another loop's)."""
     structs = []
-    for name, fields in STRUCTS.items():
+    for name, fields in struct_list.items():
         structs.append({"name": name, "c_type": f"{prefix}_{name}_t",
                         "py_name": "".join(part.capitalize() for part in name.split("_")),
                         "fields": [_field(*f) for f in fields]})
     by_name = {s["name"]: s for s in structs}
     entries = []
-    for name, (ret, args) in ENTRY_POINTS.items():
+    for name, (ret, args) in entry_points.items():
         c_args, cdef_args, ctypes_args = [], [], []
         for arg, kind in args:
             if kind in by_name:
@@ -160,3 +161,61 @@ def abi_data(prefix: str) -> dict:
     n_layout = sum(1 + len(s["fields"]) for s in structs)
     return {"structs": structs, "entries": entries, "n_layout": n_layout,
             "widest_entry": max(e["n_args"] for e in entries)}
+
+
+# --- the full-coordinate loop (<variant>_fullcoord_loop.c, templates/fullcoord_loop.c.j2) ----------
+# Its own structs (a library of its own, generated/fullcoord_abi.py its declaration), the same
+# rules: run r's inputs at qt0 + 4 r, qtd0 + 4 r, tab + 2 n_tab r, viscous/coulomb/reflected
+# + 2 r; its outputs at log + r n_log LOG_WIDTH, cert + 4 r, crossings + r max_cross.
+
+#: struct name -> [(field, C type, meaning)]
+FULLCOORD_STRUCTS = {
+    "sim_config": [
+        ("n_runs", "long", "independent runs"),
+        ("lanes", "int", "1: FIVEBAR_FULL_LANES runs at a time across lanes (the same numbers)"),
+        ("rig", "int", "0: tab holds joint torques (N m); 1: the DAC's volts through drive and friction"),
+        ("dt", "double", "RK4 step (s)"),
+        ("steps", "long", "number of steps"),
+        ("log_every", "long", "log every this many steps (and the last)"),
+        ("alpha", "double", "Baumgarte gain in the dynamics (1/s; 0 with the projection)"),
+        ("beta", "double", "the second Baumgarte gain (1/s)"),
+        ("ptol", "double", "projection tolerance on |Phi|_inf (m)"),
+        ("vtol", "double", "projection tolerance on |A q~'|_inf (m/s)"),
+        ("max_newton", "int", "most projection steps per step and level (else status 7)"),
+        ("thesis", "double", "rig drive law: 1 the thesis's relation, 0 amplifier and DC motor"),
+        ("N", "double", "rig: gear ratio"),
+        ("ktt", "double", "rig: torque-to-voltage constant (V/(N m))"),
+        ("amp_gain", "double", "rig: amplifier gain"),
+        ("amp_limit", "double", "rig: amplifier output limit (V)"),
+        ("kt", "double", "rig: motor torque constant (N m/A)"),
+        ("R", "double", "rig: motor resistance (ohm)"),
+        ("max_cross", "long", "mode-change instants kept per run"),
+    ],
+    "sim_io": [
+        ("pk", "const double *", "extended parameter vector of the full-coordinate model"),
+        ("qt0", "const double *", "initial full coordinates (n_runs x 4, rad)"),
+        ("qtd0", "const double *", "initial rates (n_runs x 4, rad/s)"),
+        ("tab", "const double *", "per run n_tab samples x 2: torques (N m) or volts (V, rig)"),
+        ("n_tab", "long", "samples per run in tab"),
+        ("hold", "long", "steps each sample of tab acts (the last one beyond)"),
+        ("viscous", "const double *", "rig: per run and joint (N m s/rad); NULL: 0"),
+        ("coulomb", "const double *", "rig: (N m); NULL: 0"),
+        ("reflected", "const double *", "rig: reflected rotor inertia N^2 J_m (kg m^2); NULL: 0"),
+        ("log", "double *", "out: n_runs x n_log x LOG_WIDTH"),
+        ("cert", "double *", "out: n_runs x 4 certificates"),
+        ("status", "int *", "out: per run"),
+        ("failed_at", "long *", "out: per run, the failed step (-1 ok)"),
+        ("crossings", "double *", "out: n_runs x max_cross mode-change instants (s)"),
+        ("n_cross", "long *", "out: per run, mode changes (may exceed max_cross)"),
+    ],
+}
+
+#: entry point (after the prefix) -> (return type, [(argument, struct name or C type)])
+FULLCOORD_ENTRY_POINTS = {
+    "simulate": ("long", [("cfg", "sim_config"), ("io", "sim_io")]),
+}
+
+
+def fullcoord_abi_data(prefix: str) -> dict:
+    """Template data of the full-coordinate loop's interface (as :func:`abi_data`)."""
+    return abi_data(prefix, FULLCOORD_STRUCTS, FULLCOORD_ENTRY_POINTS)

@@ -32,7 +32,7 @@ from .baseline import BASELINE_COMMIT, BEFORE_STAGING
 from .codegen import compile_module, extended_data, function_data, render
 from .dynamics import VARIANTS
 from .functions import extended_parameters, model_functions
-from .fullcoord_files import fullcoord_files
+from .fullcoord_files import fullcoord_abi_file, fullcoord_files
 from .kinematics import STATUS
 from .javascript import javascript_files
 from .laws import LAWS, law_data
@@ -130,6 +130,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
     out["laws.py"] = render("laws.py.j2", lead="#", **dict(common, variant="all", title="fivebar closed-loop laws"))
     out["loop_abi.py"] = render("loop_abi.py.j2", lead="#", abi=abi_data("{prefix}"),
                                 **dict(common, variant="all", title="fivebar closed-loop interface"))
+    out.update(fullcoord_abi_file(common, render))
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
                                extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",

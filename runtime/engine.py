@@ -36,17 +36,19 @@ def _c64(a, shape=None) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def _layout_labels() -> list[str]:
+def _layout_labels(abi=ABI) -> list[str]:
     labels = []
-    for name, struct in ABI.STRUCTS.items():
+    for name, struct in abi.STRUCTS.items():
         labels.append(f"sizeof {name}")
-        labels += [f"{name}.{field}" for field in ABI.FIELD_ORDER[name]]
+        labels += [f"{name}.{field}" for field in abi.FIELD_ORDER[name]]
     return labels
 
 
-def check_layout(lib, prefix: str) -> None:
+def check_layout(lib, prefix: str, abi=ABI) -> None:
     """Refuse a library whose loop structs differ from generated/loop_abi.py (BackendError):
-    the sizes and offsets it reports against the ones the declaration gives here."""
+    the sizes and offsets it reports against the ones the declaration gives here. ``abi``:
+    another loop's generated declaration (generated/fullcoord_abi.py)."""
+    module = f"generated/{abi.__name__.rsplit('.', 1)[-1]}.py"
     fn = getattr(lib, f"{prefix}_loop_layout", None)
     if fn is None:
         raise BackendError(f"the compiled library has no {prefix}_loop_layout: it was not made from the "
@@ -54,18 +56,18 @@ def check_layout(lib, prefix: str) -> None:
     fn.restype = ctypes.c_long
     fn.argtypes = [ctypes.c_void_p, ctypes.c_long]
     try:
-        want = ABI.layout()
+        want = abi.layout()
     except AttributeError as exc:  # a field of the list without its declaration
-        raise BackendError(f"generated/loop_abi.py does not declare every field of the loop's structs ({exc}): "
+        raise BackendError(f"{module} does not declare every field of the loop's structs ({exc}): "
                            "run `make regenerate`") from None
     buf = (ctypes.c_long * len(want))()
     n = int(fn(buf, len(want)))
     got = list(buf)
     if n != len(want) or got != want:
-        labels = _layout_labels()
+        labels = _layout_labels(abi)
         k = next((i for i, (g, w) in enumerate(zip(got, want)) if g != w), min(n, len(want)))
         what = f"{labels[k]}: library {got[k]}, declared {want[k]}" if k < len(want) else f"{n} entries, declared {len(want)}"
-        raise BackendError(f"the compiled loop's struct layout differs from generated/loop_abi.py ({what}): "
+        raise BackendError(f"the compiled loop's struct layout differs from {module} ({what}): "
                            "the library and the declaration were not made from the same field list "
                            "(derive/loop_abi.py); run `make regenerate` and clear the compile cache")
 

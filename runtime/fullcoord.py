@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from .backend import _cpu_identity, _current_hash, _install, _usable_cache, _verified, build_flags, find_compiler
+from .engine import check_layout
 from .errors import BackendError, FivebarError, ModelNotAvailableError, NonFiniteError, StaleGeneratedCodeError
 from .provenance import FIX_CHECKOUT, FIX_INSTALLED, verify_generated
 from .runs import SimulationError, check_step
@@ -137,6 +138,17 @@ def fullcoord_module(model: str):
     return module
 
 
+def _abi():
+    """generated/fullcoord_abi.py (the loop's structs, from derive/loop_abi.py), checked against the sources."""
+    from fivebar.generated import fullcoord_abi
+    if os.environ.get("FIVEBAR_SKIP_HASH_CHECK") != "1":
+        if fullcoord_abi.INPUTS_HASH != _current_hash():
+            raise StaleGeneratedCodeError(
+                f"generated/fullcoord_abi.py was made from other sources: {FIX_CHECKOUT}; {FIX_INSTALLED}")
+        verify_generated("fullcoord_abi.py", current_hash=_current_hash())
+    return fullcoord_abi
+
+
 def _sources(model: str) -> list[Path]:
     root = Path(str(resources.files("fivebar.generated")))
     return [root / f"{model}_fullcoord_loop.c", root / f"{model}_fullcoord.c", root / f"{model}_fullcoord.h"]
@@ -175,10 +187,11 @@ def _library(model: str, required: bool):
     reported.restype = ctypes.c_char_p
     if reported().decode() != fullcoord_module(model).INPUTS_HASH:
         raise BackendError(f"the compiled library {target} was built from other sources; delete it and retry")
+    abi = _abi()
+    check_layout(lib, prefix, abi)  # the structs as generated/fullcoord_abi.py declares them, or a BackendError
     fn = getattr(lib, f"{prefix}_simulate")
-    fn.restype = ctypes.c_long
-    L, D, P, I = ctypes.c_long, ctypes.c_double, ctypes.c_void_p, ctypes.c_int  # noqa: E741
-    fn.argtypes = [L, I, I, P, P, P, P, L, L, D, L, L, D, D, D, D, I, P, P, P, P, P, P, P, P, P, L, P]
+    fn.restype, fn.argtypes = abi.ENTRY_POINTS["simulate"]
+    fn.library = lib
     lanes = getattr(lib, f"{prefix}_lanes")
     lanes.restype = ctypes.c_int
     fn.lanes = int(lanes())
@@ -298,11 +311,12 @@ class _TorqueFailure(Exception):
 @dataclass(frozen=True)
 class RigTerms:
     """What the emulated rig adds to the free mechanism (runtime.fullrig): the drive law's
-    constants ``drive`` (7,) = thesis (1: the thesis's relation, 0: amplifier and motor),
-    N, K_tt (V/(N m)), amplifier gain, amplifier limit (V), k_t (N m/A), R (ohm); per run
-    (B, 2): ``viscous`` (N m s/rad), ``coulomb`` (N m) and ``reflected`` (N^2 J_m, kg m^2)."""
+    constants ``drive`` by name, the arguments of laws.drive_torque and the fields of the C
+    loop's sim_config: thesis (1: the thesis's relation, 0: amplifier and motor), N, ktt
+    (V/(N m)), amp_gain, amp_limit (V), kt (N m/A), R (ohm); per run (B, 2): ``viscous``
+    (N m s/rad), ``coulomb`` (N m) and ``reflected`` (N^2 J_m, kg m^2)."""
 
-    drive: np.ndarray
+    drive: dict
     viscous: np.ndarray
     coulomb: np.ndarray
     reflected: np.ndarray
@@ -338,8 +352,7 @@ def _run_numpy(fc, pk, qt, qtd, kind, torque, hold, dt, steps, log_every, alpha,
             row = torque[:, min(k // hold, torque.shape[1] - 1), :]
             if rig is None:
                 return row
-            d = rig.drive
-            drive = laws.drive_torque(row, v_[:, :2], d[0], d[1], d[2], d[3], d[4], d[5], d[6])
+            drive = laws.drive_torque(row, v_[:, :2], **rig.drive)
             return drive + laws.friction_torque(v_[:, :2], rig.viscous, rig.coulomb)
         try:
             return torque(t, q_, v_)
@@ -464,15 +477,20 @@ def _run_c(model, pk, qt, qtd, table, hold, dt, steps, log_every, alpha, beta, p
     max_cross = 1024
     cross = np.zeros((B, max_cross))
     n_cross = np.zeros(B, dtype=np.int64)
-    if rig is None:
-        extra = (None, None, None, None)
-    else:
-        keep = [np.ascontiguousarray(np.broadcast_to(a, shape), dtype=np.float64) for a, shape in
-                ((rig.drive, (7,)), (rig.viscous, (B, 2)), (rig.coulomb, (B, 2)), (rig.reflected, (B, 2)))]
-        extra = tuple(a.ctypes.data for a in keep)
-    fn(B, int(bool(lanes)), int(rig is not None), pk.ctypes.data, qt.ctypes.data, qtd.ctypes.data, table.ctypes.data,
-       table.shape[1], hold, dt, steps, log_every, alpha, beta, ptol, vtol, max_newton, *extra, log.ctypes.data,
-       cert.ctypes.data, status.ctypes.data, failed_at.ctypes.data, cross.ctypes.data, max_cross, n_cross.ctypes.data)
+    abi = _abi()
+    cfg = abi.SimConfig(n_runs=B, lanes=int(bool(lanes)), rig=int(rig is not None), dt=dt, steps=steps,
+                        log_every=log_every, alpha=alpha, beta=beta, ptol=ptol, vtol=vtol, max_newton=max_newton,
+                        max_cross=max_cross, **({} if rig is None else rig.drive))
+    io = abi.SimIo(pk=pk.ctypes.data, qt0=qt.ctypes.data, qtd0=qtd.ctypes.data, tab=table.ctypes.data,
+                   n_tab=table.shape[1], hold=hold, log=log.ctypes.data, cert=cert.ctypes.data,
+                   status=status.ctypes.data, failed_at=failed_at.ctypes.data, crossings=cross.ctypes.data,
+                   n_cross=n_cross.ctypes.data)
+    if rig is not None:
+        keep = {name: np.ascontiguousarray(np.broadcast_to(getattr(rig, name), (B, 2)), dtype=np.float64)
+                for name in ("viscous", "coulomb", "reflected")}
+        for name, a in keep.items():
+            setattr(io, name, a.ctypes.data)
+    fn(ctypes.byref(cfg), ctypes.byref(io))
     crossings = [cross[r, :min(int(n_cross[r]), max_cross)].copy() for r in range(B)]
     if np.any(n_cross > max_cross):
         warnings.warn(f"fivebar: a run changed assembly mode {int(n_cross.max())} times; only the first {max_cross} "

@@ -109,8 +109,9 @@ class FullRig:
         self.reflected = self.N ** 2 * per_joint(rotor_inertia, P.rotor_inertia, "rotor_inertia")
         self.drive = drive
         self._terms = RigTerms(
-            drive=np.array([1.0 if drive == "thesis" else 0.0, self.N, self.ktt, P.amplifier_gain, P.amplifier_limit,
-                            P.motor_torque_constant, P.motor_resistance], dtype=float),
+            drive=dict(thesis=1.0 if drive == "thesis" else 0.0, N=self.N, ktt=self.ktt,
+                       amp_gain=float(P.amplifier_gain), amp_limit=float(P.amplifier_limit),
+                       kt=float(P.motor_torque_constant), R=float(P.motor_resistance)),
             viscous=self.viscous.reshape(B, 2), coulomb=self.coulomb.reshape(B, 2),
             reflected=self.reflected.reshape(B, 2))
         self.sample_rate = float(P.sample_rate if sample_rate is None else sample_rate)
