@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .backend import _cpu_identity, _current_hash, _install, _usable_cache, _verified, build_flags, find_compiler
+from .backend import _FMA_FLAGS, _cpu_identity, _current_hash, _install, _usable_cache, _verified, build_flags, find_compiler
 from .engine import check_layout
 from .errors import BackendError, FivebarError, ModelNotAvailableError, NonFiniteError, StaleGeneratedCodeError
 from .provenance import FIX_CHECKOUT, FIX_INSTALLED, verify_generated
@@ -163,7 +163,9 @@ def _library(model: str, required: bool):
         for src in srcs:
             verify_generated(src.name, current_hash=_current_hash())
     compiler = find_compiler()
-    flags = build_flags()
+    # Without FMA contraction: GCC contracts the vectorised lanes and the one-run path
+    # differently, and the loop promises a batch across lanes is the serial runs bit for bit.
+    flags = tuple(f for f in build_flags() if f not in _FMA_FLAGS)
     key = _build_key_for(srcs, compiler, flags)
     root = _usable_cache(required)
     target = root / f"{model}-fullcoord-{key[:24]}.so"
