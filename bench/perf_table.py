@@ -14,6 +14,8 @@ import json
 import sys
 from pathlib import Path
 
+from fivebar.runtime.docblock import splice
+
 ROOT = Path(__file__).resolve().parent.parent
 RECORD = ROOT / "bench" / "perf.json"
 README = ROOT / "README.md"
@@ -103,21 +105,13 @@ def render(record: dict) -> str:
     return "\n".join([BEGIN, head, "", *rows, *spaced, END])
 
 
-def replace_block(text: str, block: str) -> str:
-    if BEGIN not in text or END not in text:
-        raise SystemExit(f"README.md has no {BEGIN!r} ... {END!r} block")
-    start = text.index(BEGIN)
-    stop = text.index(END) + len(END)
-    return text[:start] + block + text[stop:]
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--check", action="store_true", help="exit 1 when README.md's block differs from the record")
     args = parser.parse_args(argv)
     block = render(json.loads(RECORD.read_text(encoding="utf-8")))
     text = README.read_text(encoding="utf-8")
-    new = replace_block(text, block)
+    new = splice(text, BEGIN, END, block, "README.md")
     if args.check:
         if new != text:
             print("README.md's performance table differs from bench/perf.json: run `make perf-doc`", file=sys.stderr)

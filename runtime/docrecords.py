@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .rigdoc import without_wall_clock
+from .docblock import report, splice
 
 __all__ = ["python_control_record", "render_python_control", "render_house_sentence", "render_first_run",
            "check", "write", "main"]
@@ -136,13 +137,6 @@ description's viscous friction; Kcr in N m/rad motor side; `docs/python_control.
 {END}"""
 
 
-def _replace_between(text: str, begin: str, end: str, new: str, where: str) -> str:
-    i, k = text.find(begin), text.find(end)
-    if i < 0 or k < i:
-        raise ValueError(f"{where}: the markers {begin!r} ... {end!r} are missing")
-    return text[:i] + new + text[k + len(end):]
-
-
 # --- the house of make demo (README) -----------------------------------------------------------
 
 #: The README's sentence on the house (wrapped anywhere); its two numbers come from the record.
@@ -224,13 +218,13 @@ def write(house: Path | None = None, python_control: bool = True) -> list[Path]:
         written += [HOUSE_RECORD, HOUSE_PICTURE]
     record = json.loads(PYTHON_CONTROL_RECORD.read_text(encoding="utf-8"))
     doc = PYTHON_CONTROL_DOC.read_text(encoding="utf-8")
-    PYTHON_CONTROL_DOC.write_text(_replace_between(doc, BEGIN, END, render_python_control(record), "docs/python-control.md"),
+    PYTHON_CONTROL_DOC.write_text(splice(doc, BEGIN, END, render_python_control(record), "docs/python-control.md"),
                                   encoding="utf-8")
     readme = README.read_text(encoding="utf-8")
     if HOUSE_RECORD.exists():
         readme = _with_house_numbers(readme, json.loads(HOUSE_RECORD.read_text(encoding="utf-8")))
     if FIRST_RUN_RECORD.exists():
-        readme = _replace_between(readme, FIRST_RUN_BEGIN, FIRST_RUN_END,
+        readme = splice(readme, FIRST_RUN_BEGIN, FIRST_RUN_END,
                                   render_first_run(json.loads(FIRST_RUN_RECORD.read_text(encoding="utf-8"))), "README.md")
     README.write_text(readme, encoding="utf-8")
     return written + [PYTHON_CONTROL_DOC, README]
@@ -272,12 +266,7 @@ def main(argv=None) -> int:
         for path in write(args.house):
             print(f"wrote {path.relative_to(ROOT)}", file=sys.stderr)
         return 0
-    problems = check()
-    for p in problems:
-        print(f"stale: {p} (run `make docs`)", file=sys.stderr)
-    if not problems:
-        print("fresh: docs/python-control.md, README.md (house, first-run times)", file=sys.stderr)
-    return 1 if problems else 0
+    return report(check(), "run `make docs`", "docs/python-control.md, README.md (house, first-run times)")
 
 
 if __name__ == "__main__":

@@ -14,6 +14,8 @@ import json
 import sys
 from pathlib import Path
 
+from ..docblock import splice
+
 __all__ = ["render", "render_readme", "main", "DOC", "RECORD", "README"]
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -39,13 +41,6 @@ wall clock ({rec['machine']['cores']} cores, load {speed['load_average_before']:
 planned vertical crossing changes mode at {rig['mode_changes_s'][0]:.4f} s (planned {rig['t_singular_s']:.4f} s) with at most
 {rig['max_volts_V']:.1f} V of ±{rig['dac_range_V']:.0f} V (`track_crossing`).
 {README_MARKERS[1]}"""
-
-
-def _readme_with(text: str, block: str) -> str:
-    a, b = text.find(README_MARKERS[0]), text.find(README_MARKERS[1])
-    if a < 0 or b < 0:
-        raise SystemExit(f"README.md lacks the markers {README_MARKERS}")
-    return text[:a] + block + text[b + len(README_MARKERS[1]):]
 
 
 def _e(x):
@@ -301,7 +296,7 @@ def main(argv=None) -> int:
     rec = json.loads(RECORD.read_text(encoding="utf-8"))
     text = render(rec)
     readme_now = README.read_text(encoding="utf-8")
-    readme = _readme_with(readme_now, render_readme(rec))
+    readme = splice(readme_now, *README_MARKERS, render_readme(rec), "README.md")
     if args.check:
         if not DOC.exists() or DOC.read_text(encoding="utf-8") != text or readme != readme_now:
             print("stale: docs/singularity.md or README.md's singularity numbers differ from what docs/singularity.json "

@@ -15,6 +15,8 @@ import json
 import sys
 from pathlib import Path
 
+from ..docblock import report, splice, wrapped
+
 __all__ = ["render_readme", "render_table", "well_excited", "check", "write", "main"]
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -103,17 +105,9 @@ def render_table(rec: dict) -> str:
     return "\n".join(rows)
 
 
-def _between(text: str, begin: str, end: str, body: str, where: str) -> str:
-    if begin not in text or end not in text:
-        raise SystemExit(f"{where}: the markers {begin!r} ... {end!r} are missing")
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    return f"{head}{begin}\n{body}\n{end}{tail}"
-
-
 def _rendered(path: Path, begin: str, end: str, body: str) -> tuple[str, str]:
     text = path.read_text(encoding="utf-8")
-    return text, _between(text, begin, end, body, str(path.relative_to(ROOT)))
+    return text, splice(text, begin, end, wrapped(begin, body, end), str(path.relative_to(ROOT)))
 
 
 def write() -> list:
@@ -151,12 +145,8 @@ def main(argv=None) -> int:
         for path in write():
             print(f"wrote {path.relative_to(ROOT)}", file=sys.stderr)
         return 0
-    problems = check()
-    for p in problems:
-        print(f"stale: {p} (run `python -m fivebar.runtime.identification.doc --write`)", file=sys.stderr)
-    if not problems:
-        print("fresh: README.md and docs/identification.md (identification numbers)", file=sys.stderr)
-    return 1 if problems else 0
+    return report(check(), "run `python -m fivebar.runtime.identification.doc --write`",
+                  "README.md and docs/identification.md (identification numbers)")
 
 
 if __name__ == "__main__":

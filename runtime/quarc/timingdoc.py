@@ -13,6 +13,8 @@ import json
 import sys
 from pathlib import Path
 
+from ..docblock import splice, wrapped
+
 __all__ = ["render", "main"]
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -91,19 +93,13 @@ def render(rec: dict) -> str:
     return "\n".join(lines)
 
 
-def _with_section(doc: str, section: str) -> str:
-    head, rest = doc.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    return f"{head}{BEGIN}\n{section}\n{END}{tail}"
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--record", type=Path, default=RECORD)
     parser.add_argument("--check", action="store_true", help="fail if docs/hil.md differs from the record")
     args = parser.parse_args(argv)
     doc = DOC.read_text()
-    new = _with_section(doc, render(json.loads(args.record.read_text())))
+    new = splice(doc, BEGIN, END, wrapped(BEGIN, render(json.loads(args.record.read_text())), END), "docs/hil.md")
     if args.check:
         if new != doc:
             print(f"{DOC} is not what {args.record} gives: run make hil-doc (or python -m "

@@ -14,6 +14,8 @@ import json
 import sys
 from pathlib import Path
 
+from ..docblock import report, splice
+
 __all__ = ["render", "check", "write", "main", "RECORD", "DOC", "BEGIN", "END", "KIND_LABELS"]
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -85,13 +87,6 @@ also counts the time the thread waited for a core, which is what a loaded machin
 {END}"""
 
 
-def _replace(text: str, new: str) -> str:
-    i, k = text.find(BEGIN), text.find(END)
-    if i < 0 or k < i:
-        raise ValueError(f"docs/viewer.md: the markers {BEGIN!r} ... {END!r} are missing")
-    return text[:i] + new + text[k + len(END):]
-
-
 def check() -> list[str]:
     """What is stale (empty: docs/viewer.md quotes what bench/viewer.json holds)."""
     if not RECORD.exists():
@@ -104,7 +99,7 @@ def check() -> list[str]:
 
 def write() -> Path:
     record = json.loads(RECORD.read_text(encoding="utf-8"))
-    DOC.write_text(_replace(DOC.read_text(encoding="utf-8"), render(record)), encoding="utf-8")
+    DOC.write_text(splice(DOC.read_text(encoding="utf-8"), BEGIN, END, render(record), "docs/viewer.md"), encoding="utf-8")
     return DOC
 
 
@@ -117,12 +112,8 @@ def main(argv=None) -> int:
     if args.write:
         print(f"wrote {write().relative_to(ROOT)}", file=sys.stderr)
         return 0
-    problems = check()
-    for p in problems:
-        print(f"stale: {p} (run `make bench-viewer`, or python -m fivebar.runtime.viewer.benchdoc --write)", file=sys.stderr)
-    if not problems:
-        print("fresh: docs/viewer.md (frame times)", file=sys.stderr)
-    return 1 if problems else 0
+    return report(check(), "run `make bench-viewer`, or python -m fivebar.runtime.viewer.benchdoc --write",
+                  "docs/viewer.md (frame times)")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,39 @@
+"""A block of a text file rendered from a committed record, between two marker lines.
+
+The measured numbers of the README and docs/ are never typed by hand: each is rendered from
+its record (a JSON file a make target regenerates) into the text between a begin and an end
+marker, and ``make check-docs`` fails when the text is not what the record renders. This is
+the one splice and the one stale/fresh report those renderers share (runtime/docrecords.py,
+rigdoc.py, crossing/doc.py, quarc/timingdoc.py, identification/doc.py, viewer/benchdoc.py,
+bench/perf_table.py).
+"""
+from __future__ import annotations
+
+import sys
+
+__all__ = ["splice", "wrapped", "report"]
+
+
+def splice(text: str, begin: str, end: str, block: str, where: str) -> str:
+    """``text`` with everything from ``begin`` through the next ``end`` replaced by ``block``
+    (which carries the markers itself: see :func:`wrapped`). ``where`` names the file in
+    the error raised when a marker is missing."""
+    i = text.find(begin)
+    k = text.find(end, i + len(begin)) if i >= 0 else -1
+    if k < 0:
+        raise ValueError(f"{where}: the markers {begin!r} ... {end!r} are missing")
+    return text[:i] + block + text[k + len(end):]
+
+
+def wrapped(begin: str, body: str, end: str) -> str:
+    """The block ``begin``, ``body``, ``end`` on lines of their own."""
+    return f"{begin}\n{body}\n{end}"
+
+
+def report(problems: list[str], fix: str, fresh: str) -> int:
+    """Print each stale text with how to fix it (or that ``fresh`` is fresh); the exit code."""
+    for p in problems:
+        print(f"stale: {p} ({fix})", file=sys.stderr)
+    if not problems:
+        print(f"fresh: {fresh}", file=sys.stderr)
+    return 1 if problems else 0
