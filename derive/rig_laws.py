@@ -210,7 +210,7 @@ def _scalar_c(block: Block, prefix: str) -> list:
 
 
 def _segments(block: Block) -> list:
-    """The ops cut before every model call that has ops before it: one lane loop each. A
+    """The ops cut around every model call: one lane loop each. A
     model's inputs that are not plain state are computed in the loop before (and reach it
     through lane arrays): the compiler must not see a constant input on one side of a select
     (a held rate of 0), or it threads the model's input checks into branches, and the loop
@@ -229,13 +229,19 @@ def _segments(block: Block) -> list:
                     ins.append(s)
             op = Model(tuple(ins[:2]), tuple(ins[2:]), op.out, op.status)
         ops.append(op)
+    # Each model call in a loop of its own (it vectorises there whatever follows it; the
+    # breakaway decision and the stops do not yet, GCC 12 refusing their selects of masks).
     segs, cur = [], []
     for op in ops:
-        if isinstance(op, Model) and cur:
-            segs.append(cur)
+        if isinstance(op, Model):
+            if cur:
+                segs.append(cur)
+            segs.append([op])
             cur = []
-        cur.append(op)
-    segs.append(cur)
+        else:
+            cur.append(op)
+    if cur or not segs:
+        segs.append(cur)
     return segs
 
 
