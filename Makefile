@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 INSTALL_MINUTES := 1-3
 
-.PHONY: perf-record perf-doc check-perf-doc identification-record bench-viewer drawing-real drawing-real-preview help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc singularity-doc check-singularity-doc test wheel-check bench bench-check docs check-docs first-run demo clean
+.PHONY: bench-record perf-record perf-doc check-perf-doc identification-record bench-viewer drawing-real drawing-real-preview help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc singularity-doc check-singularity-doc test wheel-check bench bench-check docs check-docs first-run demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig and a drawing (writes $(OUT))"
@@ -30,16 +30,15 @@ help:
 	@echo "make bench-viewer     the viewer's frame times in headless Chromium into bench/viewer.json"
 	@echo "make drawing-real     draw the committed real DXF files (examples/drawings/real) on the emulated rig into bench/drawing_real.json (~10 min)"
 	@echo "make drawing-real-preview  the same, planned only (--controller none), into bench/drawing_real_preview.json (~2 min)"
-	@echo "make perf-doc         re-render README's performance table from bench/perf.json"
-	@echo "make check-perf-doc   fail when README's performance table differs from bench/perf.json"
+	@echo "make bench-record     every benchmark into the committed record bench/results.json, and README's Performance table from it"
+	@echo "make perf-doc         re-render README's performance tables from bench/perf.json and bench/results.json"
+	@echo "make check-perf-doc   fail when README's performance tables differ from bench/perf.json or bench/results.json"
 	@echo "make clean            remove .venv and out/"
 	@echo "make help             this list"
 	@echo "the command line: $(VENV)/bin/fivebar --help (or '. $(VENV)/bin/activate', then fivebar)"
-	@echo "make bench-viewer     the viewer's frame times in headless Chromium into bench/viewer.json"
 	@echo "make identification-record  measure the identification targets into docs/identification_targets.json"
 	@echo "make check-singularity-doc  fail when docs/singularity.md is not what its record renders"
 	@echo "make singularity-doc  record the singular crossing (docs/singularity.json, the figure) and write docs/singularity.md"
-	@echo "make bench-viewer     the viewer's frame times in headless Chromium into bench/viewer.json"
 
 # Once per clone: pip's own lines show each package as it is collected and installed.
 $(STAMP): pyproject.toml setup.py
@@ -130,9 +129,16 @@ perf-record: $(STAMP)
 
 perf-doc: $(STAMP)
 	$(VPY) bench/perf_table.py
+	$(VPY) bench/results_table.py
 
 check-perf-doc: $(STAMP)
 	$(VPY) bench/perf_table.py --check
+	$(VPY) bench/results_table.py --check
+
+# Every benchmark into the committed record bench/results.json (README's Performance table).
+bench-record: $(STAMP)
+	nice -n 10 $(VPY) bench/run.py --out bench/results.json
+	$(VPY) bench/results_table.py
 
 bench-check: $(STAMP)
 	@mkdir -p out/bench
