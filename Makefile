@@ -96,6 +96,7 @@ wheel-check: $(STAMP)
 # sources and licence in examples/drawings/real (bench/drawing_real.py).
 drawing-real: $(STAMP)
 	$(VPY) bench/drawing_real.py --out bench/drawing_real.json
+	$(VPY) -m fivebar.runtime.drawing.recorddoc --write
 
 drawing-real-preview: $(STAMP)
 	$(VPY) bench/drawing_real.py --controller none --out bench/drawing_real_preview.json
@@ -116,6 +117,7 @@ check-docs: $(STAMP)
 	$(VPY) -m fivebar.runtime.quarc.timingdoc --check
 	$(VPY) -m fivebar.runtime.viewer.benchdoc --check
 	$(VPY) -m fivebar.runtime.identification.doc --check
+	$(VPY) -m fivebar.runtime.drawing.recorddoc --check
 
 # A fresh clone's make demo (twice) and make test, timed (bench/first_run.json; tens of minutes).
 first-run:
@@ -139,6 +141,7 @@ check-perf-doc: $(STAMP)
 bench-record: $(STAMP)
 	nice -n 10 $(VPY) bench/run.py --out bench/results.json
 	$(VPY) bench/results_table.py
+	$(VPY) -m fivebar.runtime.drawing.recorddoc --write
 
 bench-check: $(STAMP)
 	@mkdir -p out/bench
