@@ -16,6 +16,9 @@ def register(subparsers, common_parser) -> None:
     p.add_argument("--emulate", type=Path, default=None,
                    help="description the emulated board simulates (default: --robot): the 'real' robot")
     p.add_argument("--seed", type=int, default=0, help="seed of the excitation search (default 0)")
+    p.add_argument("--links-detached", action="store_true",
+                   help="the drives alone, the links taken off (every link's mass and inertia 0; the emulated robot "
+                        "too): the run that measures the rotor inertia, for `fivebar identify --rotors`")
     p.set_defaults(func=cmd_excite)
     p = subparsers.add_parser("identify", parents=[common_parser],
                               help="identify the robot from a log: identified.json, identified.toml, report")
@@ -27,14 +30,24 @@ def register(subparsers, common_parser) -> None:
     p.add_argument("--cutoff", type=float, default=None,
                    help="zero-phase filter cut-off, Hz (default 14 with --method filtered, none with sampled)")
     p.add_argument("--holdout", type=float, default=0.2, help="fraction of the log kept out of the fit (default 0.2)")
+    p.add_argument("--links-detached", action="store_true",
+                   help="the log is of the drives alone (`fivebar excite --links-detached`): identify N^2 J_m and the "
+                        "friction per joint")
+    p.add_argument("--rotors", type=Path, default=None,
+                   help="identified.json of a --links-detached run: take the rotors out of this assembled fit, so the "
+                        "rotor inertia and zz12R, zz22R are identified apart")
     p.set_defaults(func=cmd_identify)
 
 
 def _robot(args, path=None):
     from ..cli import _check_model
     from ..robot import Robot
-    return Robot.from_file(path if path is not None else args.robot, backend=args.backend,
-                           model=_check_model(args.model))
+    robot = Robot.from_file(path if path is not None else args.robot, backend=args.backend,
+                            model=_check_model(args.model))
+    if getattr(args, "links_detached", False):
+        from .targets import detached
+        robot = Robot(detached(robot.parameters), backend=args.backend, model=robot.model)
+    return robot
 
 
 def cmd_excite(args) -> int:
@@ -54,13 +67,19 @@ def cmd_excite(args) -> int:
 
 
 def cmd_identify(args) -> int:
-    from ..cli import output_dir
+    from ..cli import UsageError, output_dir
+    if args.rotors is not None and args.links_detached:
+        raise UsageError("--rotors takes the rotors out of an assembled fit; with --links-detached there is none")
+    if args.rotors is not None and not args.rotors.is_file():
+        raise UsageError(f"--rotors {args.rotors}: no such file (an identified.json of `fivebar identify "
+                         "--links-detached`)")
     out = output_dir(args.out)
     robot = _robot(args)
     from .api import identify_log
     from .fit import DEFAULT_CUTOFF
     cutoff = args.cutoff if args.cutoff is not None else (DEFAULT_CUTOFF if args.method == "filtered" else None)
-    data = identify_log(args.log, out, robot, cutoff=cutoff, holdout=args.holdout, method=args.method)
+    data = identify_log(args.log, out, robot, rotors=args.rotors, cutoff=cutoff, holdout=args.holdout,
+                        method=args.method)
     print(f"condition number {data['condition_number']:.3g}; residual RMS "
           f"{', '.join(f'{v:.3g}' for v in data['residual_rms_nm'])} N m; hold-out RMS "
           f"{', '.join(f'{v:.3g}' for v in data['holdout_rms_nm'])} N m")

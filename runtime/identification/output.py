@@ -231,18 +231,26 @@ def write_report(result: Identified, robot, out: Path, data: dict) -> list[Path]
 def write_outputs(result: Identified, robot, out, log_path) -> dict:
     """identified.json, identified.toml and the report in ``out``; returns the JSON data."""
     out = Path(out)
-    try:
-        p, sources = to_description(result, robot)
-    except IdentificationError as exc:
-        p, sources, failure = None, None, str(exc)
+    if result.names[:1] == ("rotor_1",):  # the drives alone: nothing of the links to describe
+        p, sources, failure = None, None, ("a fit of the drives with the links detached describes no robot; give "
+                                           "its identified.json to the assembled fit (`fivebar identify --rotors`)")
     else:
-        failure = None
+        try:
+            p, sources = to_description(result, robot)
+        except IdentificationError as exc:
+            p, sources, failure = None, None, str(exc)
+        else:
+            failure = None
     data = result_json(result, robot, log_path, p)
+    rotor_from = result.settings.get("rotor_from")
+    if rotor_from:
+        data["not_identifiable"] = {}
+        data["rotor_inertia_from"] = rotor_from
     if p is not None:
-        text = description_toml(p, sources, robot.parameters,
-                                note=f"from {Path(log_path).name}. The rotor inertia is not identified apart from "
-                                     "zz12R and zz22R (one column each): this split keeps the links' share closest "
-                                     "to the nominal description (an assumption, not a measurement)")
+        split = (f"The rotor inertia is from {rotor_from}" if rotor_from else
+                 "The rotor inertia is not identified apart from zz12R and zz22R (one column each): this split keeps "
+                 "the links' share closest to the nominal description (an assumption, not a measurement)")
+        text = description_toml(p, sources, robot.parameters, note=f"from {Path(log_path).name}. {split}")
         (out / "identified.toml").write_text(text, encoding="utf-8")
     else:
         data["description_failure"] = failure
