@@ -313,8 +313,9 @@ def _rig_stop() -> Law:
 
 
 DRIVE_TORQUE, FRICTION_TORQUE = _drive_torque(), _friction_torque()
+PID_STEP, PD_GRAVITY, COMPUTED_TORQUE = _pid_step(), _pd_gravity(), _computed_torque()
 RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP = _rig_accel(), _rig_slow(), _rig_stick(), _rig_stop()
-LAWS = (_pid_step(), _filter_coefficient(), DRIVE_TORQUE, FRICTION_TORQUE, _pd_gravity(), _computed_torque(),
+LAWS = (PID_STEP, _filter_coefficient(), DRIVE_TORQUE, FRICTION_TORQUE, PD_GRAVITY, COMPUTED_TORQUE,
         _rk4_combine(), _energy_guard(), RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP)
 RK4_COMBINE = LAWS[6]
 

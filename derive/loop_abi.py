@@ -15,6 +15,8 @@ only reads through them). Arrays behind the pointers are run-major (run r, joint
 """
 from __future__ import annotations
 
+from .controllers import CONTROLLERS, gain_names
+
 __all__ = ["STRUCTS", "ENTRY_POINTS", "abi_data", "FULLCOORD_STRUCTS", "FULLCOORD_ENTRY_POINTS", "fullcoord_abi_data"]
 
 #: struct name -> [(field, C type, meaning)]
@@ -83,11 +85,10 @@ STRUCTS = {
         ("stuck", "int *", "in/out: joint stuck"),
         ("stop_hits", "long *", "in/out: per run, stop events"),
     ],
+    # The gain fields are the registry's (derive/controllers.py): every registered gain, B x 2.
     "controller": [
-        ("ctrl", "int", "0 PID (eq 6.7), 1 PD + gravity, 2 computed torque"),
-        ("kp", "const double *", "gains (B x 2)"),
-        ("ki", "const double *", ""),
-        ("kd", "const double *", ""),
+        ("ctrl", "int", "the registered controller's code: " + ", ".join(f"{c.code} {c.name}" for c in CONTROLLERS)),
+        *((g, "const double *", "gains (B x 2)" if i == 0 else "") for i, g in enumerate(gain_names())),
         ("alpha", "double", "PID derivative filter coefficient"),
         ("c_ktt", "double", "the controller's torque-to-voltage constant"),
         ("c_N", "double", "the controller's gear ratio (model-based)"),

@@ -36,6 +36,7 @@ from .fullcoord_files import fullcoord_abi_file, fullcoord_files
 from .kinematics import STATUS
 from .javascript import javascript_files
 from .laws import LAWS, law_data
+from .controllers import controller_laws, controllers_data
 from .loop_abi import abi_data
 from .rig_laws import rig_data
 from .matlab import matlab_files
@@ -77,7 +78,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
         "run_status_codes": sorted(RUN_STATUS.items(), key=lambda kv: kv[1]),
         "n_params": len(PARAMETER_ORDER),
         "nonfinite": STATUS["nonfinite"],
-        "laws": [law_data(law) for law in LAWS],
+        "laws": [law_data(law) for law in LAWS + controller_laws()],
     }
     out: dict[str, str] = {}
     rows = []
@@ -107,7 +108,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
         out[f"{base}.c"] = render("c_source.c.j2", lead="//", header_name=f"{base}.h", **data)
         # The closed loop (RK4, rig, controllers) over this variant's kernels, one translation unit.
         out[f"{variant}_loop.c"] = render("loop.c.j2", lead="//", model_c=f"{base}.c", abi=abi_data(prefix),
-                                          rig=rig_data(prefix), **dict(data, title=f"fivebar {variant} closed loop"))
+                                          rig=rig_data(prefix), ctrls=controllers_data(), **dict(data, title=f"fivebar {variant} closed loop"))
         _progress(quiet, start, f"printing matlab/{variant}_*.m")
         matlab_common = dict(common, default_parameters=[repr(v) for v in params.vector()],
                              default_source=f"robots/{default_description_path().name}")
@@ -129,6 +130,8 @@ def generate(quiet: bool = False) -> dict[str, str]:
                                    title="fivebar viewer page", **common)
     # The loop's interface on the Python side (one file; the structs are the same for every variant).
     out["laws.py"] = render("laws.py.j2", lead="#", rig=rig_data(), **dict(common, variant="all", title="fivebar closed-loop laws"))
+    out["controllers.py"] = render("controllers.py.j2", lead="#", ctrls=controllers_data(),
+                                   **dict(common, variant="all", title="fivebar registered controllers"))
     out["loop_abi.py"] = render("loop_abi.py.j2", lead="#", abi=abi_data("{prefix}"),
                                 **dict(common, variant="all", title="fivebar closed-loop interface"))
     out.update(fullcoord_abi_file(common, render))

@@ -7,6 +7,9 @@
   by conditional integration while the output saturates.
 - :class:`ModelBased`: PD plus gravity compensation, or computed torque, on the generated
   reduced model (the thesis's "future work").
+- :class:`Registered`: any controller of the registry (derive/controllers.py, described in
+  generated/controllers.py) by name -- the fast controllers: run_on_rig runs each of them in
+  the generated C loop. ``REGISTERED`` lists the names.
 - :func:`joint_setpoint`: Cartesian set-points through the inverse kinematics (fig. 34).
 
 All are batched: gains and set-points broadcast against a leading batch shape.
@@ -18,12 +21,17 @@ import math
 import numpy as np
 
 from . import validation
+from .errors import ArgumentError
 from fivebar.description import DEFAULT_DERIVATIVE_CUTOFF, load_description
+from fivebar.generated import controllers as registry
 from fivebar.generated import laws
 
 from .robot import Robot
 
-__all__ = ["PID", "ModelBased", "joint_setpoint", "DERIVATIVE_CUTOFF"]
+__all__ = ["PID", "ModelBased", "Registered", "REGISTERED", "registered_name", "joint_setpoint", "DERIVATIVE_CUTOFF"]
+
+#: The names of the registered (fast) controllers (generated/controllers.py).
+REGISTERED = tuple(registry.CONTROLLERS)
 
 #: Cut-off (Hz) of the PID's derivative filter when neither the caller nor the description
 #: gives one (the description's [control] derivative_cutoff).
@@ -175,3 +183,126 @@ class ModelBased:
 
     def volts(self, setpoint, q, qd) -> np.ndarray:
         return np.clip(self.joint_torque(setpoint, q, qd) / self.N * self.ktt, -self.v_limit, self.v_limit)
+
+
+class Registered:
+    """A registered controller (derive/controllers.py) by name (one of :data:`REGISTERED`).
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`REGISTERED`.
+    dt : float
+        Sample period (s): the board's on a rig.
+    robot : Robot, optional
+        The model a controller that needs one evaluates (gravity, M and C q' + G) at the
+        measured pose; its description gives the drive constants not given.
+    gear_ratio, torque_to_voltage, v_limit, derivative_cutoff, rotor_inertia_reflected :
+        As for :class:`PID` and :class:`ModelBased`; a rig's description gives the ones not
+        given (run_on_rig binds them).
+    **gains : array (..., 2)
+        The controller's gains by name (generated/controllers.py lists each one's), >= 0.
+
+    The law is the generated one (generated/laws.py, the C loop's); the output, a motor torque
+    or a joint torque (the entry's side), becomes volts through the gearbox and the
+    torque-to-voltage constant, saturated at +-v_limit.
+    """
+
+    def __init__(self, name: str, dt: float, robot=None, gear_ratio: float | None = None,
+                 torque_to_voltage: float | None = None, v_limit: float | None = None,
+                 derivative_cutoff: float | None | str = FROM_DESCRIPTION, rotor_inertia_reflected=0.0, **gains):
+        validation.choice(name, "name", REGISTERED)
+        spec = registry.CONTROLLERS[name]
+        if set(gains) != set(spec["gains"]):
+            raise ArgumentError("gains", f"the controller {name!r} takes the gains {', '.join(spec['gains'])}, "
+                                f"got {', '.join(sorted(gains)) or 'none'}")
+        if spec["needs"] != "none" and robot is None:
+            raise ArgumentError("robot", f"the controller {name!r} evaluates the model ({spec['needs']}): give robot=")
+        cutoff_given = not (isinstance(derivative_cutoff, str) and derivative_cutoff == FROM_DESCRIPTION)
+        validation.controller_arguments(f"{name} gains", robot=robot, dt=dt, torque_to_voltage=torque_to_voltage,
+                                        v_limit=v_limit, gear_ratio=gear_ratio,
+                                        derivative_cutoff=derivative_cutoff if cutoff_given else None,
+                                        rotor_inertia_reflected=rotor_inertia_reflected)
+        validation.nonnegative_gains(f"{name} gains", **gains)
+        self.name, self.spec, self.robot, self.dt = name, spec, robot, float(dt)
+        self.gains = {g: np.asarray(v, float) for g, v in gains.items()}
+        self.reflected = np.asarray(rotor_inertia_reflected, float)
+        self._given = {"ktt": torque_to_voltage is not None, "v_limit": v_limit is not None, "cutoff": cutoff_given,
+                       "N": gear_ratio is not None}
+        P = robot.parameters if robot is not None else None
+        default = _default_drive()
+        self.ktt = float(torque_to_voltage if torque_to_voltage is not None else
+                         (P.torque_to_voltage if P is not None else default["torque_to_voltage"]))
+        self.v_limit = float(v_limit if v_limit is not None else (P.dac_range if P is not None else default["dac_range"]))
+        self.N = float(gear_ratio if gear_ratio is not None else
+                       (P.gear_ratio if P is not None else load_description().gear_ratio))
+        self._set_cutoff(derivative_cutoff if cutoff_given else
+                         (P.derivative_cutoff if P is not None else default["derivative_cutoff"]))
+        self.state = None
+
+    def _set_cutoff(self, cutoff) -> None:
+        self.derivative_cutoff = None if cutoff is None else float(cutoff)
+        self.alpha = float(laws.filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
+
+    def reset(self):
+        self.state = None
+
+    def bind(self, parameters) -> None:
+        """Take the drive constants not given from a robot description (run_on_rig does this)."""
+        if not self._given["ktt"]:
+            self.ktt = float(parameters.torque_to_voltage)
+        if not self._given["v_limit"]:
+            self.v_limit = float(parameters.dac_range)
+        if not self._given["N"]:
+            self.N = float(parameters.gear_ratio)
+        if not self._given["cutoff"]:
+            self._set_cutoff(parameters.derivative_cutoff)
+
+    def output(self, setpoint, q, qd=None) -> np.ndarray:
+        """The law's output (N m; a motor or a joint torque, see ``spec["side"]``); updates the state."""
+        q = np.asarray(q, float)
+        e = np.asarray(setpoint, float) - q
+        qd = np.zeros_like(e) if qd is None else np.asarray(qd, float)
+        spec = self.spec
+        if self.state is None:
+            self.state = {s: (e.copy() if init == "error" else np.zeros_like(e)) for s, init in spec["state"]}
+        vals = {"dt": self.dt, "alpha": self.alpha, "limit": self.v_limit / self.ktt, "N": self.N}
+        per_joint = {"e": e, "rate": qd, "reflected": np.broadcast_to(self.reflected, e.shape), **self.state,
+                     **{g: np.broadcast_to(v, e.shape) for g, v in self.gains.items()}}
+        if spec["needs"] == "gravity":
+            per_joint["G"] = self.robot.reduced_gravity(q)
+        elif spec["needs"] == "terms":
+            M, bias = self.robot.reduced_terms(q, qd)
+            vals.update(m00=M[..., 0, 0], m01=M[..., 0, 1], m10=M[..., 1, 0], m11=M[..., 1, 1])
+            per_joint["bias"] = bias
+        for base, arr in per_joint.items():
+            vals[f"{base}0"], vals[f"{base}1"] = arr[..., 0], arr[..., 1]
+        got = dict(zip(spec["outputs"], spec["law"](**{n: vals[n] for n in spec["inputs"]})))
+        for s, _ in spec["state"]:
+            self.state[s] = np.stack(np.broadcast_arrays(got[f"{s}_next0"], got[f"{s}_next1"]), axis=-1)
+        return np.stack(np.broadcast_arrays(got["out0"], got["out1"]), axis=-1)
+
+    def volts(self, setpoint, q, qd=None) -> np.ndarray:
+        """Drive voltage (V), saturated at +-v_limit (qd: the rate estimate, rad/s)."""
+        out = self.output(setpoint, q, qd)
+        if self.spec["side"] == "motor":
+            return np.clip(out * self.ktt, -self.v_limit, self.v_limit)
+        return np.clip(out / self.N * self.ktt, -self.v_limit, self.v_limit)
+
+
+def registered_name(controller) -> str | None:
+    """The registry entry ``controller`` runs (PID: "pid", ModelBased: its mode's), else None."""
+    if type(controller) is PID:
+        return "pid"
+    if type(controller) is ModelBased:
+        return "pd+g" if controller.mode == "pd+g" else "computed torque"
+    if type(controller) is Registered:
+        return controller.name
+    return None
+
+
+def registered_gains(controller) -> dict:
+    """The gains of a PID, ModelBased or Registered controller by their registry names."""
+    if type(controller) is Registered:
+        return controller.gains
+    return {g: getattr(controller, g) for g in registry.CONTROLLERS[registered_name(controller)]["gains"]}

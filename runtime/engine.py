@@ -15,10 +15,11 @@ import numpy as np
 
 from fivebar.contract import STATUS
 
+from fivebar.generated import controllers as registry
 from fivebar.generated import laws
 from fivebar.generated import loop_abi as ABI
 
-from .control import PID, ModelBased
+from .control import PID, registered_gains, registered_name
 from .threads import LANE_ALIGN, run_groups, thread_count
 from .errors import STATUS_ERRORS, BackendError, ConfigurationError, NonFiniteError
 from .runs import ENERGY_ATOL, ENERGY_RTOL, SimulationError, StepRejectedError, Trajectory, log_steps, single_run_log
@@ -270,14 +271,16 @@ class CRigEngine:
         return step
 
     def supports(self, controller) -> bool:
-        """True for the controllers the generated loop implements, on this rig's robot."""
-        if type(controller) is PID:
+        """True for the registered controllers (PID, ModelBased, control.Registered: the generated
+        loop implements each), a model-based one on this rig's robot."""
+        name = registered_name(controller)
+        if name is None:
+            return False
+        other = getattr(controller, "robot", None)
+        if registry.CONTROLLERS[name]["needs"] == "none" or other is None:
             return True
-        if type(controller) is ModelBased:
-            other = controller.robot
-            return (other.model == self.rig.robot.model and np.array_equal(other._p, self.rig.robot._p)
-                    and other.assembly == self.rig.robot.assembly)
-        return False
+        return (other.model == self.rig.robot.model and np.array_equal(other._p, self.rig.robot._p)
+                and other.assembly == self.rig.robot.assembly)
 
     def run(self, controller, setpoint, n: int, velocity_cutoff: float, log_every: int = 1) -> Trajectory:
         rig = self.rig
@@ -289,19 +292,17 @@ class CRigEngine:
             sp = sp[None]
         n_sp = sp.shape[0]
         sp = np.ascontiguousarray(np.broadcast_to(sp, (n_sp,) + shape)).reshape(n_sp, B, 2)
-        if isinstance(controller, PID):
-            ctrl = 0
-            kp, ki, kd = (_c64(g, shape).reshape(B, 2) for g in (controller.kp, controller.ki, controller.kd))
-            alpha, c_ktt, c_N, v_limit = controller.alpha, controller.ktt, 1.0, controller.v_limit
-            refl = np.zeros((B, 2))
-            tol = rig.robot.singular_tol
-        else:
-            ctrl = 1 if controller.mode == "pd+g" else 2
-            kp, kd = (_c64(g, shape).reshape(B, 2) for g in (controller.kp, controller.kd))
-            ki = np.zeros((B, 2))
-            alpha, c_ktt, c_N, v_limit = 1.0, controller.ktt, controller.N, controller.v_limit
-            refl = _c64(controller.reflected, shape).reshape(B, 2)
-            tol = controller.robot.singular_tol
+        # The registry entry (generated/controllers.py) and its fields of the controller struct.
+        spec = registry.CONTROLLERS[registered_name(controller)]
+        ctrl = spec["code"]
+        given = registered_gains(controller)
+        gains = {g: _c64(given[g], shape).reshape(B, 2) if g in given else np.zeros((B, 2)) for g in registry.GAINS}
+        alpha = getattr(controller, "alpha", 1.0)
+        c_N = 1.0 if type(controller) is PID else controller.N
+        refl = _c64(getattr(controller, "reflected", 0.0), shape).reshape(B, 2)
+        model = getattr(controller, "robot", None)
+        tol = (model if model is not None else rig.robot).singular_tol
+        c_ktt, v_limit = controller.ktt, controller.v_limit
         velocity_alpha = float(laws.filter_coefficient(velocity_cutoff, dt))
         keep = np.array(log_steps(n, log_every))
         n_log = len(keep)
@@ -311,18 +312,18 @@ class CRigEngine:
         status = np.zeros(B, dtype=np.intc)
         failed_at = np.zeros(B, dtype=np.int64)
         controller.reset()
-        fn = self.loop._rig_run_lanes if (ctrl == 0 and B > 1 and self.lanes) else self.loop._rig_run
+        fn = self.loop._rig_run_lanes if (spec["needs"] == "none" and B > 1 and self.lanes) else self.loop._rig_run
         cfg = self._config()
         io = ABI.RigIo(*(_ptr(st[k]) for k in ("q", "qd", "q_safe", "volts", "viscous", "coulomb", "stiction",
                                                 "reflected", "zero", "stuck", "stop_hits")))
-        ctl = ABI.Controller(ctrl=ctrl, kp=_ptr(kp), ki=_ptr(ki), kd=_ptr(kd), alpha=float(alpha), c_ktt=float(c_ktt),
+        ctl = ABI.Controller(ctrl=ctrl, **{g: _ptr(a) for g, a in gains.items()}, alpha=float(alpha), c_ktt=float(c_ktt),
                              c_N=float(c_N), v_limit=float(v_limit), ctrl_reflected=_ptr(refl), singular_tol=float(tol),
                              velocity_alpha=float(velocity_alpha))
         record = ABI.RunLog(n=int(n), n_sp=int(n_sp), log_every=int(log_every), n_log=n_log, sp=_ptr(sp),
                             q_log=_ptr(q_log), qd_log=_ptr(qd_log),
                             u_log=_ptr(u_log), status=_ptr(status), failed_at=_ptr(failed_at))
         if fn is self.loop._rig_run_lanes and B >= 2 * LANE_ALIGN and thread_count(self.threads) > 1:
-            _run_lane_groups(fn, B, cfg, st, ctl, record, (kp, ki, kd, refl), sp, (q_log, qd_log, u_log), status, failed_at,
+            _run_lane_groups(fn, B, cfg, st, ctl, record, gains, refl, sp, (q_log, qd_log, u_log), status, failed_at,
                              n_log, self.threads)
         else:
             fn(B, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(ctl), ctypes.byref(record))
@@ -352,18 +353,19 @@ def _copy_struct(struct):
     return copy
 
 
-def _run_lane_groups(fn, B, cfg, st, ctl, record, gains, sp, logs, status, failed_at, n_log, threads):
+def _run_lane_groups(fn, B, cfg, st, ctl, record, gains, refl, sp, logs, status, failed_at, n_log, threads):
     """rig_run_lanes over lane-aligned groups of the B runs, one group per thread (ctypes
     releases the GIL). The per-run arrays are passed at their group's offset; the set-points
     and the logs (time-major: (n_sp | n_log, B, 2)) are per group and copied in / out."""
-    kp, ki, kd, refl = gains
 
     def group(s, e):
         g_sp = np.ascontiguousarray(sp[:, s:e])
         g_logs = [np.empty((n_log, e - s, 2)) for _ in logs]
         io = ABI.RigIo(*(st[k][s:e].ctypes.data for k in ABI.FIELD_ORDER["rig_io"]))
         c, rec = _copy_struct(ctl), _copy_struct(record)
-        c.kp, c.ki, c.kd, c.ctrl_reflected = (a[s:e].ctypes.data for a in (kp, ki, kd, refl))
+        for g, a in gains.items():
+            setattr(c, g, a[s:e].ctypes.data)
+        c.ctrl_reflected = refl[s:e].ctypes.data
         rec.sp, rec.q_log, rec.qd_log, rec.u_log = (_ptr(a) for a in (g_sp, *g_logs))
         rec.status, rec.failed_at = status[s:e].ctypes.data, failed_at[s:e].ctypes.data
         fn(e - s, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(c), ctypes.byref(rec))

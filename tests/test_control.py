@@ -244,8 +244,10 @@ def test_pid_law_is_written_once():
         calls = "laws.pid_step(" in text or "scalar_law(laws.pid_step)" in text
         assert calls and "winding" not in text and "0.7 *" not in text, path
     loop = (generated / "physical_loop.c").read_text()
-    body = loop.split("static inline __attribute__((always_inline)) void fivebar_physical_law_pid_step(")[1]
-    assert loop.count("fivebar_physical_law_pid_step(") == 3  # the law, the scalar loop, the lanes
+    # The loop runs the registered controller "pid" (derive/controllers.py): eq 6.7's law
+    # inlined on both joints, printed once, called by the scalar loop and the lanes.
+    body = loop.split("static inline __attribute__((always_inline)) void fivebar_physical_law_ctrl_pid(")[1]
+    assert loop.count("fivebar_physical_law_ctrl_pid(") == 3  # the law, the scalar loop, the lanes
     assert "winding" not in loop and body.count("trial") >= 2
     matlab = (generated / "matlab" / "physical_pid_step.m").read_text()
     assert "integral_new = " in matlab
