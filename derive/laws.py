@@ -21,7 +21,8 @@ Laws here:
 - ``friction_torque``: viscous and Coulomb friction of a sliding joint.
 - ``pd_gravity`` and ``computed_torque``: the model-based controllers (joint side).
 - ``rk4_combine``: the RK4 update from the four stage slopes (the rig's substep and the
-  ideal loop; the inputs are held over the step: zero-order hold).
+  ideal loop; the inputs are held over the step: zero-order hold); ``rk4_stage`` and
+  ``RK4_NODES``: where each stage is evaluated (the stage order, written once).
 - ``energy_guard``: the step guard of :mod:`fivebar.runtime.simulate` (power balance).
 - The rig's own laws (its substep is the program of :mod:`fivebar.derive.rig_laws`, made of
   them): ``rig_accel`` (the joint accelerations from the model's M, C q' + G: drive and
@@ -38,7 +39,7 @@ from sympy.printing.octave import OctaveCodePrinter
 
 from .codegen import _CPrinter, _NumPyPrinter
 
-__all__ = ["Law", "LAWS", "law_data", "inline", "finite", "DMAX"]
+__all__ = ["Law", "LAWS", "law_data", "inline", "finite", "DMAX", "RK4_NODES"]
 
 #: The largest finite double; |x| <= DMAX is isfinite(x) as a comparison (a select in the
 #: lanes, and false for NaN). Printed as the literal in C, a module constant in NumPy.
@@ -170,6 +171,22 @@ def _rk4_combine() -> Law:
                        (k3, "slope at the second midpoint"), (k4, "slope at the end"), (h, "step (s)")),
                steps=((x_new, x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)),),
                outputs=((x_new, "the entry after the step"),))
+
+
+#: The stage order of the classical RK4 (its nodes c_i): stage i + 1 is evaluated at
+#: x + c_(i+1) h k_i, from the start x and stage i's slope k_i (rk4_stage); the update weighs
+#: the four slopes 1, 2, 2, 1 (rk4_combine). The rig's substep (derive/rig_laws.py) and the
+#: ideal loop (simulate.integrate, the C ideal_run) both run their stages from this table.
+RK4_NODES = (sp.Integer(0), sp.Rational(1, 2), sp.Rational(1, 2), sp.Integer(1))
+
+
+def _rk4_stage() -> Law:
+    x, k, c, h, x_stage = _s("x k c h x_stage")
+    return Law("rk4_stage", "The state entry at an RK4 stage: from the step's start along the previous stage's slope.",
+               inputs=((x, "the entry at the step's start"), (k, "the previous stage's slope"),
+                       (c, "the stage's node (RK4_NODES)"), (h, "step (s)")),
+               steps=((x_stage, x + c * h * k),),
+               outputs=((x_stage, "the entry at the stage"),))
 
 
 def _energy_guard() -> Law:
@@ -316,7 +333,7 @@ DRIVE_TORQUE, FRICTION_TORQUE = _drive_torque(), _friction_torque()
 PID_STEP, PD_GRAVITY, COMPUTED_TORQUE = _pid_step(), _pd_gravity(), _computed_torque()
 RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP = _rig_accel(), _rig_slow(), _rig_stick(), _rig_stop()
 LAWS = (PID_STEP, _filter_coefficient(), DRIVE_TORQUE, FRICTION_TORQUE, PD_GRAVITY, COMPUTED_TORQUE,
-        _rk4_combine(), _energy_guard(), RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP)
+        _rk4_combine(), _energy_guard(), RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP, _rk4_stage())
 RK4_COMBINE = LAWS[6]
 
 

@@ -35,7 +35,7 @@ from .functions import extended_parameters, model_functions
 from .fullcoord_files import fullcoord_abi_file, fullcoord_files
 from .kinematics import STATUS
 from .javascript import javascript_files
-from .laws import LAWS, law_data
+from .laws import LAWS, RK4_NODES, law_data
 from .controllers import controller_laws, controllers_data
 from .loop_abi import abi_data
 from .rig_laws import rig_data
@@ -79,6 +79,7 @@ def generate(quiet: bool = False) -> dict[str, str]:
         "n_params": len(PARAMETER_ORDER),
         "nonfinite": STATUS["nonfinite"],
         "laws": [law_data(law) for law in LAWS + controller_laws()],
+        "rk4_nodes": [repr(float(c)) for c in RK4_NODES],
     }
     out: dict[str, str] = {}
     rows = []

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .laws import RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP, RK4_COMBINE, _LawC, _LawNumPy, inline
+from .laws import RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP, RK4_COMBINE, RK4_NODES, _LawC, _LawNumPy, inline
 
 __all__ = ["STATE", "CONFIG", "BLOCKS", "rig_data"]
 
@@ -107,7 +107,8 @@ def _blocks() -> tuple:
     stuck = (S["stuck0"], S["stuck1"])
     acc, oks, points = [], [], []
     x, w = q, v
-    for k, (cq, cv) in enumerate(((None, None), (h / 2, h / 2), (h / 2, h / 2), (h, h))):
+    for k, node in enumerate(RK4_NODES):  # the stage order, written once (derive/laws.py)
+        cq = cv = node * h
         if k:
             # Stage k+1 from stage k's slope: x = q + c w_k, w = v + c a_k (zero-order hold: the volts).
             x = tuple(_v(f"x{j}_s{k + 1}") for j in (0, 1))

@@ -191,18 +191,22 @@ def integrate(robot, q0, qd0, dt: float, steps: int, torque, log_every: int = 1,
                 li += 1
             if k == steps or (alive.size and not np.any(alive)):  # (an empty batch runs its time grid)
                 break
-            a2, zd2, _, st2, _, P2 = deriv(t + dt / 2, q + dt / 2 * qd, qd + dt / 2 * a1, z + dt / 2 * zd1)
-            v2 = qd + dt / 2 * a1
-            a3, zd3, _, st3, _, P3 = deriv(t + dt / 2, q + dt / 2 * v2, qd + dt / 2 * a2, z + dt / 2 * zd2)
-            v3 = qd + dt / 2 * a2
-            a4, zd4, _, st4, _, P4 = deriv(t + dt, q + dt * v3, qd + dt * a3, z + dt * zd3)
-            v4 = qd + dt * a3
-            st = np.where(st2 != 0, st2, np.where(st3 != 0, st3, st4))
-            q_new = laws.rk4_combine(q, qd, v2, v3, v4, dt)
-            qd_new = laws.rk4_combine(qd, a1, a2, a3, a4, dt)
-            z_new = laws.rk4_combine(z, zd1, zd2, zd3, zd4, dt)
+            # The stages in the order of derive/laws.py's RK4_NODES (the C loop runs the same):
+            # stage i at rk4_stage(start, the slope of stage i - 1, node i).
+            slopes, sts, powers = [(qd, a1, zd1)], [st1], [P1]
+            for c in laws.RK4_NODES[1:]:
+                kq, kv, kz = slopes[-1]
+                v = laws.rk4_stage(qd, kv, c, dt)
+                a, zd, _, st_i, _, P = deriv(t + c * dt, laws.rk4_stage(q, kq, c, dt), v, laws.rk4_stage(z, kz, c, dt))
+                slopes.append((v, a, zd))
+                sts.append(st_i)
+                powers.append(P)
+            st = np.where(sts[1] != 0, sts[1], np.where(sts[2] != 0, sts[2], sts[3]))
+            q_new, qd_new, z_new = (laws.rk4_combine(x0, *(s[i] for s in slopes), dt)
+                                    for i, x0 in enumerate((q, qd, z)))
             st = np.where((st == 0) & ~(np.isfinite(q_new).all(-1) & np.isfinite(qd_new).all(-1)), 4, st)
             status, failed_at, alive, cause = _record(alive & (st != 0), st, k, q, t, status, failed_at, alive, cause)
+            P1, P2, P3, P4 = powers
             W = dt / 6 * (P1 + 2 * P2 + 2 * P3 + P4)
             Wabs = dt / 6 * (np.abs(P1) + 2 * np.abs(P2) + 2 * np.abs(P3) + np.abs(P4))
             pending = (T_now, W, Wabs, q.copy(), G_now, (q.copy(), qd.copy(), z.copy()))

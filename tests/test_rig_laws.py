@@ -153,3 +153,19 @@ def test_the_readme_states_the_measured_counts():
     assert after["vectorised"] == sum(r["vectorised"] for r in after["loops"])
     assert (f"{after['vectorised']} of {after['lane_loops']}\n  lane loops vectorised, was "
             f"{before['vectorised']} of {before['lane_loops']}") in readme
+
+
+def test_the_rk4_stage_order_is_written_once():
+    """The ideal loop (simulate.integrate and the C ideal_run) and the rig's substep evaluate
+    their stages from derive/laws.py's RK4_NODES through rk4_stage / the node table; none
+    spells a stage point (q + dt / 2 qd, ...) of its own."""
+    template = _source("templates/loop.c.j2")
+    simulate = _source("runtime/simulate.py")
+    for text in (template, simulate, _source("derive/rig_laws.py")):
+        assert "dt / 2" not in text and "h / 2" not in text
+    assert "laws.RK4_NODES" in simulate and simulate.count("laws.rk4_stage(") == 3
+    assert "{{ rk4_nodes" in template and template.count("_law_rk4_stage(") == 3
+    assert "RK4_NODES" in _source("derive/rig_laws.py")
+    assert laws.RK4_NODES == (0.0, 0.5, 0.5, 1.0)
+    loop = _source("generated/physical_loop.c")
+    assert "static const double nodes[4] = { 0.0, 0.5, 0.5, 1.0 };" in loop
