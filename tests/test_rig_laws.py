@@ -168,4 +168,4 @@ def test_the_rk4_stage_order_is_written_once():
     assert "RK4_NODES" in _source("derive/rig_laws.py")
     assert laws.RK4_NODES == (0.0, 0.5, 0.5, 1.0)
     loop = _source("generated/physical_loop.c")
-    assert "static const double nodes[4] = { 0.0, 0.5, 0.5, 1.0 };" in loop
+    assert all(f"Stage {i + 1}, node {c!r}." in loop for i, c in enumerate(laws.RK4_NODES) if i)
