@@ -226,6 +226,8 @@ class Registered:
         validation.nonnegative_gains(f"{name} gains", **gains)
         self.name, self.spec, self.robot, self.dt = name, spec, robot, float(dt)
         self.gains = {g: np.asarray(v, float) for g, v in gains.items()}
+        for g, v in self.gains.items():  # also as attributes, as PID's (run_on_rig checks their shapes)
+            setattr(self, g, v)
         self.reflected = np.asarray(rotor_inertia_reflected, float)
         self._given = {"ktt": torque_to_voltage is not None, "v_limit": v_limit is not None, "cutoff": cutoff_given,
                        "N": gear_ratio is not None}

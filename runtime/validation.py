@@ -288,7 +288,7 @@ def check_controller_period(controller, sample_rate: float) -> None:
     with its own dt: another period would mean two different laws)."""
     # Duck-typed (a controller with a fixed period ``dt``): importing control here would
     # close an import circle (control -> robot -> validation).
-    if not _is_a(controller, "fivebar.runtime.control", "PID"):
+    if not (_is_a(controller, "fivebar.runtime.control", "PID") or _is_a(controller, "fivebar.runtime.control", "Registered")):
         return
     dt = controller.dt
     period = 1.0 / sample_rate

@@ -101,6 +101,11 @@ def test_bad_registered_controllers_are_refused_by_name(gravity_robot):
         Registered("pid+g", dt=1e-3, **GAINS)
     with pytest.raises(ArgumentError):
         Registered("pid", dt=1e-3, kp=[-1, 1], ki=[0, 0], kd=[0, 0])
+    rig = Rig(gravity_robot, batch=(2,), engine="c")
+    with pytest.raises(ArgumentError, match="period"):
+        run_on_rig(rig, Registered("pid+g", dt=2e-3, robot=gravity_robot, **GAINS), SP, 0.01)
+    with pytest.raises(ArgumentError, match="kp"):
+        run_on_rig(rig, Registered("pid+g", dt=1e-3, robot=gravity_robot, **dict(GAINS, kp=np.ones((3, 2)))), SP, 0.01)
 
 
 def test_the_new_controller_is_one_definition(gravity_robot):
