@@ -274,7 +274,7 @@ def _commit(tmp: Path, out: Path):
 def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid+ff", min_conditioning=DEFAULT_CONDITIONING,
          rotation="best", scale=None, true_size=False, tolerance=DEFAULT_TOLERANCE, gif=True, gif_frames=60,
          hil_module=None, sheet=True, content: Content | None = None, progress=None, pen_lift=None,
-         resume: bool = False) -> DrawResult:
+         resume: bool = False, streamed: bool = True) -> DrawResult:
     """Read ``dxf_path``, fit it, plan it and draw it on the (emulated) rig; write ``out``.
 
     Parameters
@@ -309,6 +309,12 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
     resume : bool
         Go on with an interrupted run whose outputs are in ``out``: its planned strokes
         (``strokes.npz``) from the first one its summary does not count as completed.
+    streamed : bool
+        True (default): the plan is streamed and the trace written to a file, the tracking
+        errors and trace.csv computed chunk by chunk (:mod:`.streamed`): the memory the run
+        holds does not grow with its robot time; ``result.plan``, ``.trace``, ``.traced_xy``
+        and ``.errors`` are memory-mapped. False: the whole plan and trace in memory (the
+        same outputs; kept as the reference the streamed path is tested against).
 
     Raises
     ------
@@ -319,6 +325,7 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
     from ..robot import Robot
     wall0 = time.perf_counter()
     tmp = _check_out(Path(out)) if out is not None else None
+    scratch = None   # the streamed path's trace and columns (memory-mapped, removed at the end)
     try:
         robot = robot or Robot.default()
         resume_from = 0
@@ -345,13 +352,18 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
         all_strokes = strokes_m
         strokes_m = strokes_m[resume_from:]
         plan = make_plan(robot, strokes_m, limits, min_conditioning=min_conditioning,
-                         pen_delay=pen_lift.delay_s if pen_lift is not None else 0.0)
+                         pen_delay=pen_lift.delay_s if pen_lift is not None else 0.0, streamed=streamed)
+        if streamed:
+            scratch = Path(tempfile.mkdtemp(prefix=".fivebar-draw.", dir=tmp.parent if tmp is not None else None))
         say = progress or (lambda msg: None)
         say(f"planned {plan.duration:.1f} s of robot time ({len(strokes_m)} strokes"
             + (f", resuming after {resume_from}" if resume_from else "") + ")")
         if controller is None:
             from .client import Trace
-            trace = Trace(t=plan.t.copy(), q=plan.q.copy(), volts=np.zeros_like(plan.q), controller="none (preview)")
+            if streamed:
+                trace = _preview_trace(plan, scratch / "trace.bin")
+            else:
+                trace = Trace(t=plan.t.copy(), q=plan.q.copy(), volts=np.zeros_like(plan.q), controller="none (preview)")
         else:
             from .. import quarc
             from .client import stream
@@ -367,20 +379,38 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
                     f"ETA {eta:5.1f} s")
 
             trace = stream(robot, plan, controller=controller, hil_module=hil_module, progress=tick,
-                           pen_lift=pen_lift)
+                           pen_lift=pen_lift, trace_file=scratch / "trace.bin" if streamed else None)
             say(f"drew {trace.t[-1]:.1f} s of robot time in {time.perf_counter() - wall_s0:.1f} s")
-        from .evaluate import tracking_errors
-        traced_xy = robot.tool_position(trace.q)
         n = len(trace.t)
-        errors, gaps = tracking_errors(strokes_m, traced_xy, plan.pen[:n], plan.stroke[:n])
-        drawn = errors[~np.isnan(errors)]
+        if streamed:
+            from .streamed import DrawnPlan, evaluate_streamed
+            say("measuring the tracking errors" + (" and writing trace.csv" if tmp is not None else ""))
+            ev = evaluate_streamed(robot, strokes_m, plan, trace, scratch,
+                                   csv_path=tmp / "trace.csv" if tmp is not None else None)
+            _unlink_mapped([trace.path, *ev.files])  # the maps stay readable; nothing is left behind
+            traced_xy, errors, gaps, travel = ev.traced_xy, ev.errors, ev.gaps, ev.travel
+            max_err, rms_err = ev.max_error, ev.rms_error
+            completed = ev.completed
+            max_ff = plan.max_feedforward_volts_per_joint
+            max_drive = ev.max_drive_volts
+            plan = DrawnPlan(plan, ev)
+        else:
+            from .evaluate import tracking_errors
+            traced_xy = robot.tool_position(trace.q)
+            errors, gaps = tracking_errors(strokes_m, traced_xy, plan.pen[:n], plan.stroke[:n])
+            drawn = errors[~np.isnan(errors)]
+            seg = np.hypot(*np.diff(plan.xy, axis=0).T)
+            travel = float(seg[plan.pen[1:] == 0].sum())
+            max_err = float(drawn.max()) if drawn.size else None
+            rms_err = float(np.sqrt(np.mean(drawn**2))) if drawn.size else None
+            completed = _completed(plan, n)
+            max_ff = np.abs(plan.volts_ff).max(axis=0)
+            max_drive = np.abs(trace.volts).max(axis=0)
         pen_len = float(sum(_length(s) for s in strokes_m))
-        seg = np.hypot(*np.diff(plan.xy, axis=0).T)
-        travel = float(seg[plan.pen[1:] == 0].sum())
         summary = {
             "transform": tr.as_dict(),
-            "max_tracking_error_mm": float(drawn.max() * 1e3) if drawn.size else None,
-            "rms_tracking_error_mm": float(np.sqrt(np.mean(drawn**2)) * 1e3) if drawn.size else None,
+            "max_tracking_error_mm": float(max_err * 1e3) if max_err is not None else None,
+            "rms_tracking_error_mm": float(rms_err * 1e3) if rms_err is not None else None,
             "duration_s": float(plan.duration),
             "path_length_m": pen_len,
             "travel_length_m": travel,
@@ -399,10 +429,10 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             "ordering": info["ordering"],
             "samples": int(n),
             "sample_rate_hz": float(1.0 / plan.dt),
-            "max_feedforward_V": np.abs(plan.volts_ff).max(axis=0).tolist(),
+            "max_feedforward_V": np.asarray(max_ff).tolist(),
             "rms_motor_torque_Nm": plan.rms_motor_torque.tolist(),
             "motor_nominal_torque_Nm": robot.parameters.motor_nominal_torque,
-            "max_drive_V": np.abs(trace.volts).max(axis=0).tolist(),
+            "max_drive_V": np.asarray(max_drive).tolist(),
             "notes": plan.notes + drawing.notes,
             "not_drawn": dict(drawing.skipped),
             "layers_not_drawn": dict(drawing.layers_skipped),
@@ -415,7 +445,7 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
                      "note": "no pen lift configured: the travel moves are drawn too (pen 0 in trace.csv); "
                              "the ordering keeps them short"}),
             "resumed_from": int(resume_from),
-            "completed_strokes": int(resume_from + _completed(plan, len(trace.t))),
+            "completed_strokes": int(resume_from + completed),
             "total_strokes": len(all_strokes),
             "insunits": drawing.insunits,
             "source": str(dxf_path),
@@ -425,7 +455,8 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             _save_strokes(tmp, all_strokes, tr, info, summary)
             say(f"traced in {time.perf_counter() - wall0:.1f} s; writing drawing.png"
                 + (" and the drawing.gif animation" if gif else ""))
-            _write_outputs(tmp, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames)
+            _write_outputs(tmp, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames,
+                           csv_written=streamed)
         summary["wall_time_s"] = time.perf_counter() - wall0
         if tmp is not None:
             (tmp / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
@@ -442,6 +473,8 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
 
 
 def _save_strokes(folder, strokes_m, tr, info, summary):
@@ -486,15 +519,55 @@ def _completed(plan, n_samples) -> int:
     return int(np.count_nonzero((last >= 0) & (last < n_samples - 1)))
 
 
-def _write_outputs(folder, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames):
+def _preview_trace(plan, path):
+    """The kinematic preview's trace (the plan's set-points, no volts) of a streamed plan,
+    written to ``path`` chunk by chunk and memory-mapped."""
+    from .client import Trace
+    with open(path, "wb") as fh:
+        for k0, q, *_ in plan.chunks():
+            rec = np.zeros((len(q), 5))
+            rec[:, 0] = plan.dt * np.arange(k0, k0 + len(q))
+            rec[:, 1:3] = q
+            fh.write(rec.tobytes())
+    rec = np.memmap(path, dtype=np.float64, mode="r", shape=(len(plan), 5))
+    return Trace(t=rec[:, 0], q=rec[:, 1:3], volts=rec[:, 3:5], controller="none (preview)", path=Path(path))
+
+
+def _unlink_mapped(paths):
+    """Remove files that are memory-mapped (the maps stay valid where the system allows it)."""
+    for p in paths:
+        if p is None:
+            continue
+        try:
+            os.unlink(p)
+        except OSError:
+            pass   # (a mapped file on Windows: removed with its folder at the end, or left in the temp dir)
+
+
+class _Decimated:
+    """Every ``stride``-th sample of a plan's pen column and its start pose, for the figures."""
+
+    def __init__(self, plan, stride):
+        self.pen = np.asarray(plan.pen[::stride])
+        self.q = np.asarray(plan.q[:1])
+
+
+def _write_outputs(folder, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames,
+                   csv_written=False):
     from .preview import save_animation, save_still
     n = len(trace.t)
-    with open(folder / "trace.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(TRACE_COLUMNS)
-        for k in range(n):
-            w.writerow([f"{trace.t[k]:.6f}", f"{plan.xy[k, 0]:.9f}", f"{plan.xy[k, 1]:.9f}",
-                        f"{traced_xy[k, 0]:.9f}", f"{traced_xy[k, 1]:.9f}", int(plan.pen[k])])
+    if not csv_written:
+        with open(folder / "trace.csv", "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(TRACE_COLUMNS)
+            for k in range(n):
+                w.writerow([f"{trace.t[k]:.6f}", f"{plan.xy[k, 0]:.9f}", f"{plan.xy[k, 1]:.9f}",
+                            f"{traced_xy[k, 0]:.9f}", f"{traced_xy[k, 1]:.9f}", int(plan.pen[k])])
+    from .streamed import plot_stride
+    stride = plot_stride(n)
+    q_plot = trace.q
+    if stride > 1:   # a long run: the figures plot every stride-th sample (memory bounded)
+        plan, traced_xy, q_plot = _Decimated(plan, stride), traced_xy[::stride], trace.q[::stride]
     if summary["max_tracking_error_mm"] is None:
         title = f"{Path(summary['source']).name}: nothing drawn ({summary['failure']})"
     else:
@@ -503,4 +576,4 @@ def _write_outputs(folder, robot, strokes_m, plan, trace, traced_xy, summary, mi
                  f"{summary['duration_s']:.1f} s")
     save_still(folder / "drawing.png", robot, strokes_m, plan, traced_xy, min_conditioning, title)
     if gif:
-        save_animation(folder / "drawing.gif", robot, strokes_m, plan, trace.q, frames=gif_frames)
+        save_animation(folder / "drawing.gif", robot, strokes_m, plan, q_plot, frames=gif_frames)

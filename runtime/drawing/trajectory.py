@@ -412,6 +412,12 @@ def _setpoint_chunks(robot, first, pieces, dt, start_q, size=None, smooth=5):
         yield k0, xy[a:b], pen[a:b], stroke[a:b], q[a:b], qd[a:b], qdd[a:b], qt[a:b]
 
 
+def _sum_on(total, rows):
+    """``total`` (2,) + the column sums of ``rows`` (m, 2), added in the order np.sum(axis=0)
+    of the rows of all chunks adds them (0 + the first row is that row exactly)."""
+    return np.add.reduce(np.vstack([total[None], rows]), axis=0)
+
+
 class _DriveCheck:
     """The drive check accumulated over chunks: the largest feed-forward volts (and where),
     the rms motor torque and the rms Coulomb share (see :func:`plan`)."""
@@ -420,6 +426,7 @@ class _DriveCheck:
         self.robot, self.headroom, self.min_conditioning = robot, headroom, min_conditioning
         self.worst, self.where, self.count = -1.0, (0, 0), 0
         self.sq, self.sq_fric = np.zeros(2), np.zeros(2)
+        self.max_abs_volts = np.zeros(2)   # per joint, V
 
     def add(self, k0, xy, q, qd, qdd, qt):
         P = self.robot.parameters
@@ -431,11 +438,14 @@ class _DriveCheck:
         tau = drive_torque(self.robot, q, qd, qdd)
         ok, volts, (i, j), vlim = drive_check(self.robot, tau, self.headroom)
         self.limit = vlim
+        self.max_abs_volts = np.maximum(self.max_abs_volts, np.abs(volts).max(axis=0))
         if abs(volts[i, j]) > self.worst:
             self.worst, self.where, self.worst_volts = abs(volts[i, j]), (k0 + i, j), float(volts[i, j])
-        self.sq += np.sum((tau / P.gear_ratio) ** 2, axis=0)
+        # Summed on from the previous chunks' total (numpy sums a column of a (n, 2) array
+        # sample after sample): the chunked sums equal a whole plan's bit for bit.
+        self.sq = _sum_on(self.sq, (tau / P.gear_ratio) ** 2)
         # Slowing down shrinks the inertial share, never the friction's.
-        self.sq_fric += np.sum((np.asarray(P.coulomb) * np.tanh(qd / 1e-2) / P.gear_ratio) ** 2, axis=0)
+        self.sq_fric = _sum_on(self.sq_fric, (np.asarray(P.coulomb) * np.tanh(qd / 1e-2) / P.gear_ratio) ** 2)
         self.count += len(q)
         return tau, volts
 
@@ -455,10 +465,13 @@ class StreamedPlan:
     (k0, q, qd, qdd, pen) for the client; ``samples(size)`` the tool targets and strokes too.
     The set-points equal :func:`plan`'s (tests/test_drawing_trajectory.py)."""
 
-    def __init__(self, robot, first, pieces, dt, start_q, limits, slowdown, notes, rms_motor_torque, max_volts):
+    def __init__(self, robot, first, pieces, dt, start_q, limits, slowdown, notes, rms_motor_torque, max_volts,
+                 max_volts_per_joint=None):
         self.robot, self._first, self._pieces, self.dt, self.start_q = robot, first, pieces, dt, start_q
         self.limits, self.slowdown, self.notes = limits, slowdown, notes
         self.rms_motor_torque, self.max_feedforward_volts = rms_motor_torque, max_volts
+        #: (2,) V, the largest |feed-forward volts| of each joint (a whole plan's np.abs(volts_ff).max(axis=0))
+        self.max_feedforward_volts_per_joint = max_volts_per_joint
         self.n = _samples(pieces)
         self.q_start = next(self.samples(1))[4][0]
 
@@ -548,7 +561,8 @@ def plan(robot, strokes_m, limits: Limits | None = None, start_q=None, dt=None, 
         notes.append(f"slowed down: {reason}")
         k *= 0.8
     if streamed:
-        return StreamedPlan(robot, first, pieces, dt, start_q, lim, k, notes, rms, check.worst)
+        return StreamedPlan(robot, first, pieces, dt, start_q, lim, k, notes, rms, check.worst,
+                            check.max_abs_volts.copy())
     xy, pen, stroke, q, qd, qdd, tau, volts = kept
     return Plan(t=dt * np.arange(len(xy)), xy=xy, pen=pen, stroke=stroke, q=q, qd=qd, qdd=qdd, tau_ff=tau,
                 volts_ff=volts, limits=lim, slowdown=k, notes=notes, rms_motor_torque=rms)
