@@ -5,11 +5,14 @@ Targets: a drawing of 20 s of robot time takes <= 10 s of wall time (issue 9); a
 ``ordering``); 3 minutes of robot time stream through the emulated board at least 10x
 faster than real time in lockstep, and the memory of that run is bounded -- its peak
 resident memory within a quarter of what 160 B per extra sample over a 30 s run would add
-(issue 23, ``long_stream``). ``meets_target`` is all of them. Registered in bench/run.py
+(issue 23, ``long_stream``); and so is ``fivebar draw``'s own (all its outputs: tracking
+errors, trace.csv, figures) for a 30 s and a 3 min drawing (``cli_memory``,
+``cli_peak_growth_MB``). ``meets_target`` is all of them. Registered in bench/run.py
 (``drawing``):
 
     python bench/run.py --only drawing --out bench/results.json      # ~1 min
     python bench/drawing.py                                          # the same, to stdout
+    python bench/drawing.py --only-cli-memory                        # fivebar draw's memory only
 """
 from __future__ import annotations
 
@@ -97,6 +100,79 @@ def long_stream_child(robot_s: float) -> dict:
     return {"robot_time_s": float(p.duration), "plan_wall_s": t1 - t0, "stream_wall_s": wall,
             "speedup_over_real_time": float(p.duration) / wall, "samples": samples, "failure": failure,
             "rss_before_plan_MB": base / 1e6, "peak_rss_MB": peak / 1e6, "peak_growth_MB": (peak - base) / 1e6}
+
+
+def _peak_rss():
+    """VmHWM: this process image's peak resident memory, B (ru_maxrss would carry the parent's over the exec)."""
+    import resource
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def _rings_dxf(path, robot_s):
+    """A DXF (mm) of concentric circles, 5 mm radius up by 0.1 mm each, ~``robot_s`` s of
+    drawing at the default speed: many strokes, as a real drawing has."""
+    import ezdxf
+    import numpy as np
+    from fivebar.runtime.drawing.trajectory import Limits
+    doc = ezdxf.new("R2010", setup=False)
+    doc.header["$INSUNITS"] = 4
+    length, r = 0.0, 5.0
+    while length < robot_s * Limits().speed * 1e3:
+        doc.modelspace().add_circle((0, 0), r)
+        length += 2 * np.pi * r
+        r += 0.1
+    doc.saveas(path)
+
+
+def cli_memory_child(robot_s: float) -> dict:
+    """In a fresh process: ``fivebar draw`` (the CLI, default options, with the GIF) of a
+    drawing of ~``robot_s`` s; the process's resident memory before the command and at its peak."""
+    import resource
+    from fivebar.runtime.drawing.cli import main
+
+    def rss_now():
+        with open("/proc/self/statm") as fh:
+            return int(fh.read().split()[1]) * resource.getpagesize()
+
+    import matplotlib  # noqa: F401  (the figures' import, outside the measured growth as the CLI's own)
+    import scipy.spatial  # noqa: F401
+    with tempfile.TemporaryDirectory() as tmp:
+        dxf = Path(tmp) / "rings.dxf"
+        _rings_dxf(dxf, robot_s)
+        base = rss_now()
+        t0 = time.perf_counter()
+        import contextlib
+        import io
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            rc = main(["draw", str(dxf), "--scale", "1", "--out", str(Path(tmp) / "out")])
+        wall = time.perf_counter() - t0
+        summary = json.loads((Path(tmp) / "out" / "summary.json").read_text())
+    peak = _peak_rss()
+    return {"exit_code": rc, "robot_time_s": summary["duration_s"], "samples": summary["samples"],
+            "strokes": summary["strokes"], "wall_s": wall, "rss_before_MB": base / 1e6, "peak_rss_MB": peak / 1e6,
+            "peak_growth_MB": (peak - base) / 1e6}
+
+
+def bench_cli_memory() -> dict:
+    """Peak resident memory of ``fivebar draw`` (all its outputs) for a ~30 s and a ~3 min
+    drawing, each in a fresh process: bounded when the 3 min run's growth is within a quarter
+    of what 160 B per extra sample (the whole plan and trace held) would add."""
+    import subprocess
+    runs = {}
+    for robot_s in (SHORT_ROBOT_S, LONG_ROBOT_S):
+        out = subprocess.run([sys.executable, __file__, "--cli-memory-child", str(robot_s)], check=True,
+                             capture_output=True, text=True).stdout
+        runs[robot_s] = json.loads(out.strip().splitlines()[-1])
+    long, short = runs[LONG_ROBOT_S], runs[SHORT_ROBOT_S]
+    growth = long["peak_growth_MB"] - short["peak_growth_MB"]
+    extra = max(1, long["samples"] - short["samples"])
+    return {"short_run": short, "long_run": long, "cli_peak_growth_MB": growth,
+            "bytes_per_extra_sample": growth * 1e6 / extra,
+            "memory_bounded": bool(growth < 0.25 * extra * 160 / 1e6)}
 
 
 def bench_long_stream() -> dict:
@@ -189,15 +265,24 @@ def bench_drawing() -> dict:
     }
     out["ordering"] = bench_ordering()
     out["long_stream"] = bench_long_stream()
+    out["cli_memory"] = bench_cli_memory()
+    out["cli_peak_growth_MB"] = out["cli_memory"]["cli_peak_growth_MB"]
     out["meets_target"] = bool(out["meets_target_20_s"] and out["ordering"]["meets_target"]
                                and out["ordering"]["same_order_twice"] and out["long_stream"]["meets_target"]
-                               and out["long_stream"]["memory_bounded"])
+                               and out["long_stream"]["memory_bounded"] and out["cli_memory"]["memory_bounded"])
     return out
 
 
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--long-stream-child"]:
         print(json.dumps(long_stream_child(float(sys.argv[2]))))
+        sys.exit(0)
+    if sys.argv[1:2] == ["--cli-memory-child"]:
+        print(json.dumps(cli_memory_child(float(sys.argv[2]))))
+        sys.exit(0)
+    if sys.argv[1:2] == ["--only-cli-memory"]:
+        json.dump(bench_cli_memory(), sys.stdout, indent=1)
+        print()
         sys.exit(0)
     result = bench_drawing()
     json.dump(result, sys.stdout, indent=1)

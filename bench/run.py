@@ -15,7 +15,8 @@ Measured here, never in the unit tests (issue 8's targets in brackets):
   ``tuning_time`` (Ziegler-Nichols on both joints and the ITAE fine tuning of the demo)
   [<= 5 s], ``ideal_rk4_stability_limit``, ``drawing`` (20 s of robot time [<= 10 s]; the
   31,751-line sheet ordered [<= 10 s, the same order twice]; 3 min of robot time through
-  the emulated board [>= 10x real time, memory bounded]),
+  the emulated board [>= 10x real time, memory bounded]; ``fivebar draw``'s own peak memory,
+  30 s vs 3 min, ``cli_peak_growth_MB`` [bounded]),
   ``viewer_frames`` (the viewer page in headless Chromium) [interaction frames <= 16 ms];
 - ``hil_timing``: the emulated HIL board's clock (bench/hil.py): call latency [p99 <= 0.2 ms],
   a 1 kHz reader over 60 s at rest and at a stop [1.00x], -111 counts, lockstep [>= 50x];
@@ -247,7 +248,8 @@ def ideal_rk4_stability_limit():
 
 @benchmark
 def drawing():
-    """`fivebar draw` of ~20 s of robot time, the 31,751-line sheet's order, 3 min streamed (bench/drawing.py)."""
+    """`fivebar draw` of ~20 s of robot time, the 31,751-line sheet's order, 3 min streamed, the CLI's
+    peak memory for 30 s vs 3 min (bench/drawing.py)."""
     from drawing import bench_drawing
     return bench_drawing()
 

@@ -21,12 +21,14 @@ HOUSE = "examples/drawings/house.dxf"
 WALL = ("wall_time_s",)
 
 
-def _run(out, streamed, **kw):
+def _run(out, streamed, hil_module=quarc, **kw):
+    """The house drawn on the emulated board in lockstep (the default "auto" timing runs the
+    plant on the wall clock until the task starts: two runs differ under load)."""
     robot = Robot.default()
-    quarc.configure(robot=robot)
+    quarc.configure(robot=robot, timing="lockstep")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DrawingWarning)
-        return draw(HOUSE, out=out, robot=robot, gif=False, streamed=streamed, speed=0.05, **kw)
+        return draw(HOUSE, out=out, robot=robot, gif=False, streamed=streamed, speed=0.05, hil_module=hil_module, **kw)
 
 
 def _summary(out):

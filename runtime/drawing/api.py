@@ -387,7 +387,6 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             say("measuring the tracking errors" + (" and writing trace.csv" if tmp is not None else ""))
             ev = evaluate_streamed(robot, strokes_m, plan, trace, scratch,
                                    csv_path=tmp / "trace.csv" if tmp is not None else None)
-            _unlink_mapped([trace.path, *ev.files])  # the maps stay readable; nothing is left behind
             traced_xy, errors, gaps, travel = ev.traced_xy, ev.errors, ev.gaps, ev.travel
             max_err, rms_err = ev.max_error, ev.rms_error
             completed = ev.completed
@@ -456,7 +455,9 @@ def draw(dxf_path, out=None, robot=None, speed=None, accel=None, controller="pid
             say(f"traced in {time.perf_counter() - wall0:.1f} s; writing drawing.png"
                 + (" and the drawing.gif animation" if gif else ""))
             _write_outputs(tmp, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames,
-                           csv_written=streamed)
+                           plot=ev.plot if streamed else None)
+        if streamed:
+            _unlink_mapped([trace.path, *ev.files])  # the maps stay readable; nothing is left behind
         summary["wall_time_s"] = time.perf_counter() - wall0
         if tmp is not None:
             (tmp / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
@@ -545,29 +546,28 @@ def _unlink_mapped(paths):
 
 
 class _Decimated:
-    """Every ``stride``-th sample of a plan's pen column and its start pose, for the figures."""
+    """The figures' samples of a plan's pen column (:mod:`.streamed`: every k-th) and its start pose."""
 
-    def __init__(self, plan, stride):
-        self.pen = np.asarray(plan.pen[::stride])
-        self.q = np.asarray(plan.q[:1])
+    def __init__(self, pen, q_start):
+        self.pen, self.q = pen, np.asarray(q_start, float)[None]
 
 
 def _write_outputs(folder, robot, strokes_m, plan, trace, traced_xy, summary, min_conditioning, gif, gif_frames,
-                   csv_written=False):
+                   plot=None):
+    """trace.csv (unless ``plot`` is given: the streamed path wrote it), drawing.png and
+    drawing.gif; ``plot``: the figures' samples of a streamed run (traced, q, pen)."""
     from .preview import save_animation, save_still
     n = len(trace.t)
-    if not csv_written:
+    if plot is None:
         with open(folder / "trace.csv", "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(TRACE_COLUMNS)
             for k in range(n):
                 w.writerow([f"{trace.t[k]:.6f}", f"{plan.xy[k, 0]:.9f}", f"{plan.xy[k, 1]:.9f}",
                             f"{traced_xy[k, 0]:.9f}", f"{traced_xy[k, 1]:.9f}", int(plan.pen[k])])
-    from .streamed import plot_stride
-    stride = plot_stride(n)
-    q_plot = trace.q
-    if stride > 1:   # a long run: the figures plot every stride-th sample (memory bounded)
-        plan, traced_xy, q_plot = _Decimated(plan, stride), traced_xy[::stride], trace.q[::stride]
+        q_plot = trace.q
+    else:
+        plan, traced_xy, q_plot = _Decimated(plot["pen"], plan.q_start), plot["traced"], plot["q"]
     if summary["max_tracking_error_mm"] is None:
         title = f"{Path(summary['source']).name}: nothing drawn ({summary['failure']})"
     else:

@@ -24,14 +24,15 @@ from .trajectory import PLAN_CHUNK
 
 __all__ = ["pairwise_sum", "StreamedOutputs", "evaluate_streamed", "PLOT_SAMPLES"]
 
-#: The most samples the figures plot (a longer run is decimated for drawing.png / .gif).
-PLOT_SAMPLES = 200_000
+#: The most samples the figures plot (20 s at 1 kHz; a longer run is decimated for drawing.png and
+#: drawing.gif, so that the figures too hold the same memory whatever the robot time).
+PLOT_SAMPLES = 20_000
 #: numpy's pairwise summation is reproduced down to blocks of this many samples.
 _LEAF = 65536
 
 
 def pairwise_sum(column, square=False) -> float:
-    """``np.sum(column)`` (or of its squares) of a 1-D (memory-mapped) float64 array, bit for bit,
+    """``np.sum(column)`` (or of its squares) of a 1-D float64 array (or a :class:`FileColumn`), bit for bit,
     reading at most ``_LEAF`` samples at a time: numpy's pairwise summation splits an array of
     n > 128 at n // 2 rounded down to a multiple of 8; the same splits down to blocks summed by
     numpy give the same rounding."""
@@ -46,8 +47,31 @@ def pairwise_sum(column, square=False) -> float:
     return float(rec(0, len(column))) if len(column) else 0.0
 
 
+class FileColumn:
+    """A float64 column (n,) of a file, read a slice at a time with ``np.fromfile`` (not mapped:
+    the pages read do not stay in the process's resident memory)."""
+
+    def __init__(self, path, n, width=1, field=0, dtype=np.float64):
+        self.path, self.n, self.width, self.field, self.dtype = Path(path), int(n), width, field, np.dtype(dtype)
+
+    def __len__(self):
+        return self.n
+
+    def __getitem__(self, sl):
+        lo, hi, _ = sl.indices(self.n)
+        rec = np.fromfile(self.path, dtype=self.dtype, count=max(0, hi - lo) * self.width,
+                          offset=lo * self.width * self.dtype.itemsize).reshape(-1, self.width)
+        return rec[:, self.field] if self.width > 1 else rec[:, 0]
+
+
+def read_records(path, k0, m, width=5):
+    """Rows k0 .. k0 + m - 1 (m, width) of a file of float64 records (the trace), read, not mapped."""
+    return np.fromfile(path, dtype=np.float64, count=m * width, offset=k0 * width * 8).reshape(m, width)
+
+
 class _Column:
-    """float64 values appended to a file, read back memory-mapped."""
+    """Values appended to a file, read back memory-mapped (for the caller: this module reads
+    them with :class:`FileColumn`)."""
 
     def __init__(self, path, width=None, dtype=np.float64):
         self.path, self.width, self.dtype, self.n = Path(path), width, np.dtype(dtype), 0
@@ -104,6 +128,9 @@ def evaluate_streamed(robot, strokes_m, plan, trace, scratch, csv_path=None, chu
     max_drive = np.zeros(2)
     max_err = -np.inf
     xy_prev = None
+    n_plan, top = 0, -1
+    stride = plot_stride(n)
+    plot = {"traced": [], "q": [], "pen": []}
     fh = open(csv_path, "w", newline="") if csv_path is not None else None
     try:
         w = csv.writer(fh) if fh is not None else None
@@ -121,11 +148,19 @@ def evaluate_streamed(robot, strokes_m, plan, trace, scratch, csv_path=None, chu
             xy_prev = xy[-1:]
             drawn_here = stroke >= 0
             last[stroke[drawn_here]] = k0 + np.flatnonzero(drawn_here)
+            n_plan = k1
+            if drawn_here.any():
+                top = max(top, int(stroke[drawn_here].max()))
             m = max(0, min(k1, n) - k0)
             if not m:
                 continue
-            q = np.asarray(trace.q[k0:k0 + m])
+            rec = read_records(trace.path, k0, m)
+            q, volts, t = rec[:, 1:3], rec[:, 3:5], rec[:, 0]
             traced = robot.tool_position(q)
+            keep = np.flatnonzero((k0 + np.arange(m)) % stride == 0)   # the figures' samples
+            plot["traced"].append(traced[keep])
+            plot["q"].append(q[keep])
+            plot["pen"].append(pen[:m][keep])
             err = np.full(m, np.nan)
             down = np.flatnonzero((pen[:m] == 1) & (stroke[:m] >= 0))
             # The pen-down samples of a stroke are consecutive: one stroke's tree at a time.
@@ -147,9 +182,8 @@ def evaluate_streamed(robot, strokes_m, plan, trace, scratch, csv_path=None, chu
             cols["drawn"].add(drawn)
             if drawn.size:
                 max_err = max(max_err, float(drawn.max()))
-            max_drive = np.maximum(max_drive, np.abs(np.asarray(trace.volts[k0:k0 + m])).max(axis=0))
+            max_drive = np.maximum(max_drive, np.abs(volts).max(axis=0))
             if w is not None:
-                t = trace.t[k0:k0 + m]
                 for j in range(m):
                     w.writerow([f"{t[j]:.6f}", f"{xy[j, 0]:.9f}", f"{xy[j, 1]:.9f}",
                                 f"{traced[j, 0]:.9f}", f"{traced[j, 1]:.9f}", int(pen[j])])
@@ -159,10 +193,11 @@ def evaluate_streamed(robot, strokes_m, plan, trace, scratch, csv_path=None, chu
         if fh is not None:
             fh.close()
     arrays = {k: c.array() for k, c in cols.items()}
-    drawn = arrays["drawn"]
+    drawn = FileColumn(cols["drawn"].path, cols["drawn"].n)
+    travel = FileColumn(cols["travel"].path, cols["travel"].n)
     nd = len(drawn)
-    if n >= len(arrays["stroke"]):
-        completed = int(arrays["stroke"].max()) + 1 if (last >= 0).any() else 0
+    if n >= n_plan:
+        completed = top + 1 if (last >= 0).any() else 0
     else:
         completed = int(np.count_nonzero((last >= 0) & (last < n - 1)))
     return StreamedOutputs(
@@ -170,8 +205,9 @@ def evaluate_streamed(robot, strokes_m, plan, trace, scratch, csv_path=None, chu
         errors=arrays["err"], gaps=gaps, completed=completed,
         max_error=max_err if nd else None,
         rms_error=float(np.sqrt(pairwise_sum(drawn, square=True) / nd)) if nd else None,
-        travel=pairwise_sum(arrays["travel"]), max_drive_volts=max_drive if n else None,
-        files=[c.path for c in cols.values()])
+        travel=pairwise_sum(travel), max_drive_volts=max_drive if n else None,
+        files=[c.path for c in cols.values()], stride=stride,
+        plot={k: np.concatenate(v) if v else np.zeros((0, 2) if k != "pen" else 0) for k, v in plot.items()})
 
 
 class DrawnPlan:
