@@ -6,7 +6,7 @@ Targets: a drawing of 20 s of robot time takes <= 10 s of wall time (issue 9); a
 faster than real time in lockstep, and the memory of that run is bounded -- its peak
 resident memory within a quarter of what 160 B per extra sample over a 30 s run would add
 (issue 23, ``long_stream``); and so is ``fivebar draw``'s own (all its outputs: tracking
-errors, trace.csv, figures) for a 30 s and a 3 min drawing (``cli_memory``,
+errors, trace.csv, figures) for a 30 s, a 3 min and a 10 min drawing (``cli_memory``,
 ``cli_peak_growth_MB``). ``meets_target`` is all of them. Registered in bench/run.py
 (``drawing``):
 
@@ -157,22 +157,30 @@ def cli_memory_child(robot_s: float) -> dict:
             "peak_growth_MB": (peak - base) / 1e6}
 
 
+#: The longest `fivebar draw` of the memory bench (s of robot time).
+CLI_LONGEST_S = 600.0
+
+
 def bench_cli_memory() -> dict:
-    """Peak resident memory of ``fivebar draw`` (all its outputs) for a ~30 s and a ~3 min
-    drawing, each in a fresh process: bounded when the 3 min run's growth is within a quarter
-    of what 160 B per extra sample (the whole plan and trace held) would add."""
+    """Peak resident memory of ``fivebar draw`` (all its outputs) for a ~30 s, a ~3 min and a
+    ~10 min drawing, each in a fresh process. ``cli_peak_growth_MB``: the 3 min run's peak
+    growth minus the 30 s run's (the allocator's retained memory makes a few MB of noise
+    either way); bounded when the 10 min run's is within a quarter of what 160 B per extra
+    sample (the whole plan and trace held, as before issue 23) would add."""
     import subprocess
     runs = {}
-    for robot_s in (SHORT_ROBOT_S, LONG_ROBOT_S):
+    for robot_s in (SHORT_ROBOT_S, LONG_ROBOT_S, CLI_LONGEST_S):
         out = subprocess.run([sys.executable, __file__, "--cli-memory-child", str(robot_s)], check=True,
                              capture_output=True, text=True).stdout
         runs[robot_s] = json.loads(out.strip().splitlines()[-1])
-    long, short = runs[LONG_ROBOT_S], runs[SHORT_ROBOT_S]
+    short, long, longest = runs[SHORT_ROBOT_S], runs[LONG_ROBOT_S], runs[CLI_LONGEST_S]
     growth = long["peak_growth_MB"] - short["peak_growth_MB"]
-    extra = max(1, long["samples"] - short["samples"])
-    return {"short_run": short, "long_run": long, "cli_peak_growth_MB": growth,
-            "bytes_per_extra_sample": growth * 1e6 / extra,
-            "memory_bounded": bool(growth < 0.25 * extra * 160 / 1e6)}
+    growth_longest = longest["peak_growth_MB"] - short["peak_growth_MB"]
+    extra = max(1, longest["samples"] - short["samples"])
+    return {"short_run": short, "long_run": long, "longest_run": longest, "cli_peak_growth_MB": growth,
+            "cli_peak_growth_10_min_MB": growth_longest,
+            "bytes_per_extra_sample_10_min": growth_longest * 1e6 / extra,
+            "memory_bounded": bool(growth_longest < 0.25 * extra * 160 / 1e6)}
 
 
 def bench_long_stream() -> dict:
