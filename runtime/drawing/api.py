@@ -20,7 +20,6 @@ import csv
 import json
 import os
 import shutil
-import sys
 import tempfile
 import time
 import warnings
@@ -29,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .defaults import DEFAULT_PEN_WIDTH, DEFAULT_TOLERANCE
+from .defaults import DEFAULT_PEN_WIDTH, DEFAULT_TOLERANCE, TRACE_COLUMNS
 from .dxf import DrawingError, DrawingWarning, flatten, read_dxf
 from .fit import board_joint_limits, DEFAULT_CONDITIONING, Transform, fit_drawing
 from .order import TWO_OPT_EVALUATIONS, apply_order, plan_order, plan_passes, travel_length
@@ -37,7 +36,6 @@ from .trajectory import Limits, plan as make_plan
 
 __all__ = ["DrawResult", "DrawingRunError", "prepare", "draw", "DEFAULT_TOLERANCE", "SUMMARY_KEYS", "TRACE_COLUMNS"]
 
-TRACE_COLUMNS = ("t", "x_target", "y_target", "x", "y", "pen")
 SUMMARY_KEYS = ("transform", "max_tracking_error_mm", "rms_tracking_error_mm", "duration_s", "path_length_m", "limits",
                 "ordering")
 

@@ -12,3 +12,6 @@ DEFAULT_ACCEL = 0.25
 CONTROLLERS = ("pid+ff", "pid", "computed-torque")
 #: Pen width (m): the spacing of fill strokes and the size of a POINT's dot: 0.5 mm.
 DEFAULT_PEN_WIDTH = 5e-4
+
+#: The columns of a drawing's trace.csv (m, s; pen 1 down).
+TRACE_COLUMNS = ("t", "x_target", "y_target", "x", "y", "pen")

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .defaults import TRACE_COLUMNS
 from .fit import densify
 from .trajectory import PLAN_CHUNK
 
@@ -114,7 +115,7 @@ class _Stroke:
 def evaluate_streamed(robot, strokes_m, plan, trace, scratch, csv_path=None, chunk=PLAN_CHUNK, resolution=1e-5):
     """One pass over ``plan`` (a StreamedPlan) and ``trace`` (n <= len(plan) samples): the
     tracking errors, the coverage gaps, the travel length, the completed strokes, the largest
-    drive volts; ``trace.csv`` at ``csv_path`` (columns of :data:`.api.TRACE_COLUMNS`). The
+    drive volts; ``trace.csv`` at ``csv_path`` (columns of :data:`.defaults.TRACE_COLUMNS`). The
     columns are files in ``scratch`` (a folder). Returns :class:`StreamedOutputs`."""
     scratch = Path(scratch)
     n = len(trace.t)
@@ -135,7 +136,6 @@ def evaluate_streamed(robot, strokes_m, plan, trace, scratch, csv_path=None, chu
     try:
         w = csv.writer(fh) if fh is not None else None
         if w is not None:
-            from .api import TRACE_COLUMNS
             w.writerow(TRACE_COLUMNS)
         for k0, xy, pen, stroke, *_ in plan.samples(chunk):
             k1 = k0 + len(xy)
