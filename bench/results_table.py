@@ -88,6 +88,10 @@ def rows(res: dict) -> list[str]:
             row("3 minutes of robot time streamed through the board (lockstep); peak memory 3 min − 30 s",
                 f"{_g(s['speedup_over_real_time'])}× real time; {_g(s['peak_growth_3_min_minus_30_s_MB'], 2)} MB",
                 f"{_g(s['target_speedup'], 2)}×", s.get("meets_target"), "", r)
+        if c := r.get("cli_memory"):
+            row("`fivebar draw` (every output), peak memory above a 30 s drawing's: 3 min / 10 min of robot time",
+                f"{_g(c['cli_peak_growth_MB'], 2)} MB / {_g(c['cli_peak_growth_10_min_MB'], 2)} MB "
+                f"({_g(c['bytes_per_extra_sample_10_min'], 2)} B per extra sample)", None, None, "", r)
         if o := r.get("ordering"):
             row(f"ordering a {o['lines']:,}-line sheet (k-d tree + work-bounded 2-opt; same order twice: "
                 f"{'yes' if o['same_order_twice'] else 'NO'})", f"{_g(o['order_wall_s'], 2)} s",
