@@ -9,9 +9,11 @@ bench/perf_table.py).
 """
 from __future__ import annotations
 
+import argparse
+import os
 import sys
 
-__all__ = ["splice", "wrapped", "report"]
+__all__ = ["splice", "wrapped", "report", "write_or_check"]
 
 
 def splice(text: str, begin: str, end: str, block: str, where: str) -> str:
@@ -37,3 +39,18 @@ def report(problems: list[str], fix: str, fresh: str) -> int:
     if not problems:
         print(f"fresh: {fresh}", file=sys.stderr)
     return 1 if problems else 0
+
+
+def write_or_check(argv, prog: str, description: str, write, check, fix: str, fresh: str) -> int:
+    """The ``--write`` / ``--check`` command line of a renderer: ``write()`` re-renders and
+    returns the paths it wrote, ``check()`` returns the stale texts (see :func:`report`)."""
+    parser = argparse.ArgumentParser(prog=prog, description=description)
+    group = parser.add_mutually_exclusive_group(required=True)
+    group.add_argument("--write", action="store_true", help=f"re-render {fresh} from the record")
+    group.add_argument("--check", action="store_true", help="exit 1 when they differ from the record (make check-docs)")
+    args = parser.parse_args(argv)
+    if args.write:
+        for path in write():
+            print(f"wrote {os.path.relpath(path)}", file=sys.stderr)
+        return 0
+    return report(check(), fix, fresh)

@@ -11,13 +11,11 @@ render.
 """
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 import textwrap
 from pathlib import Path
 
-from ..docblock import report, splice, wrapped
+from ..docblock import splice, write_or_check, wrapped
 
 __all__ = ["render", "check", "write", "main"]
 
@@ -75,16 +73,9 @@ def write() -> Path:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m fivebar.runtime.drawing.recorddoc",
-                                     description=__doc__.split("\n\n")[0])
-    group = parser.add_mutually_exclusive_group(required=True)
-    group.add_argument("--write", action="store_true", help="re-render README.md's drawing numbers")
-    group.add_argument("--check", action="store_true", help="exit 1 when they differ from the records")
-    args = parser.parse_args(argv)
-    if args.write:
-        print(f"wrote {write().relative_to(ROOT)} (drawing numbers)", file=sys.stderr)
-        return 0
-    return report(check(), "run `python -m fivebar.runtime.drawing.recorddoc --write`", "README.md (drawing numbers)")
+    return write_or_check(argv, "python -m fivebar.runtime.drawing.recorddoc", __doc__.split("\n\n")[0],
+                          lambda: [write()], check, "run `python -m fivebar.runtime.drawing.recorddoc --write`",
+                          "README.md (drawing numbers)")
 
 
 if __name__ == "__main__":

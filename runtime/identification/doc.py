@@ -10,12 +10,10 @@ record renders (as :mod:`fivebar.runtime.docrecords` does for its records).
 """
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 from pathlib import Path
 
-from ..docblock import report, splice, wrapped
+from ..docblock import splice, write_or_check, wrapped
 
 __all__ = ["render_readme", "render_table", "well_excited", "check", "write", "main"]
 
@@ -135,18 +133,9 @@ def check() -> list:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m fivebar.runtime.identification.doc",
-                                     description=__doc__.split("\n\n")[0])
-    group = parser.add_mutually_exclusive_group(required=True)
-    group.add_argument("--write", action="store_true", help="re-render README.md and docs/identification.md")
-    group.add_argument("--check", action="store_true", help="exit 1 when they differ from the record")
-    args = parser.parse_args(argv)
-    if args.write:
-        for path in write():
-            print(f"wrote {path.relative_to(ROOT)}", file=sys.stderr)
-        return 0
-    return report(check(), "run `python -m fivebar.runtime.identification.doc --write`",
-                  "README.md and docs/identification.md (identification numbers)")
+    return write_or_check(argv, "python -m fivebar.runtime.identification.doc", __doc__.split("\n\n")[0], write, check,
+                          "run `python -m fivebar.runtime.identification.doc --write`",
+                          "README.md and docs/identification.md (identification numbers)")
 
 
 if __name__ == "__main__":

@@ -9,12 +9,10 @@ renders (as :mod:`fivebar.runtime.docrecords` does for the other docs):
 """
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 from pathlib import Path
 
-from ..docblock import report, splice
+from ..docblock import splice, write_or_check
 
 __all__ = ["render", "check", "write", "main", "RECORD", "DOC", "BEGIN", "END", "KIND_LABELS"]
 
@@ -104,16 +102,10 @@ def write() -> Path:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m fivebar.runtime.viewer.benchdoc", description=__doc__.split("\n\n")[0])
-    group = parser.add_mutually_exclusive_group(required=True)
-    group.add_argument("--write", action="store_true", help="re-render docs/viewer.md's frame times from bench/viewer.json")
-    group.add_argument("--check", action="store_true", help="exit 1 when they differ (make check-docs)")
-    args = parser.parse_args(argv)
-    if args.write:
-        print(f"wrote {write().relative_to(ROOT)}", file=sys.stderr)
-        return 0
-    return report(check(), "run `make bench-viewer`, or python -m fivebar.runtime.viewer.benchdoc --write",
-                  "docs/viewer.md (frame times)")
+    return write_or_check(argv, "python -m fivebar.runtime.viewer.benchdoc", __doc__.split("\n\n")[0],
+                          lambda: [write()], check,
+                          "run `make bench-viewer`, or python -m fivebar.runtime.viewer.benchdoc --write",
+                          "docs/viewer.md (frame times)")
 
 
 if __name__ == "__main__":
