@@ -67,27 +67,14 @@ def long_stream_child(robot_s: float) -> dict:
     """In a fresh process: plan ~``robot_s`` s of robot time as a streamed plan, stream it
     through the emulated board in lockstep (default controller) with the trace written to
     a file; the wall time and the process's resident memory (peak, and before planning)."""
-    import resource
     from fivebar.runtime import Robot, quarc
     from fivebar.runtime.drawing.client import stream
     from fivebar.runtime.drawing.trajectory import plan
 
-    def rss_now():
-        with open("/proc/self/statm") as fh:
-            return int(fh.read().split()[1]) * resource.getpagesize()
-
-    def _peak_rss():
-        # VmHWM: this process image's peak (ru_maxrss would carry the parent's over the exec).
-        with open("/proc/self/status") as fh:
-            for line in fh:
-                if line.startswith("VmHWM:"):
-                    return int(line.split()[1]) * 1024
-        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-
     robot = Robot.default()
     strokes = _circle_strokes(robot_s)
     quarc.configure(robot=robot, timing="lockstep")
-    base = rss_now()
+    base = _rss_now()
     t0 = time.perf_counter()
     p = plan(robot, strokes, streamed=True)
     t1 = time.perf_counter()
@@ -100,6 +87,13 @@ def long_stream_child(robot_s: float) -> dict:
     return {"robot_time_s": float(p.duration), "plan_wall_s": t1 - t0, "stream_wall_s": wall,
             "speedup_over_real_time": float(p.duration) / wall, "samples": samples, "failure": failure,
             "rss_before_plan_MB": base / 1e6, "peak_rss_MB": peak / 1e6, "peak_growth_MB": (peak - base) / 1e6}
+
+
+def _rss_now():
+    """This process's resident memory now, B."""
+    import resource
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * resource.getpagesize()
 
 
 def _peak_rss():
@@ -131,19 +125,14 @@ def _rings_dxf(path, robot_s):
 def cli_memory_child(robot_s: float) -> dict:
     """In a fresh process: ``fivebar draw`` (the CLI, default options, with the GIF) of a
     drawing of ~``robot_s`` s; the process's resident memory before the command and at its peak."""
-    import resource
     from fivebar.runtime.drawing.cli import main
-
-    def rss_now():
-        with open("/proc/self/statm") as fh:
-            return int(fh.read().split()[1]) * resource.getpagesize()
 
     import matplotlib  # noqa: F401  (the figures' import, outside the measured growth as the CLI's own)
     import scipy.spatial  # noqa: F401
     with tempfile.TemporaryDirectory() as tmp:
         dxf = Path(tmp) / "rings.dxf"
         _rings_dxf(dxf, robot_s)
-        base = rss_now()
+        base = _rss_now()
         t0 = time.perf_counter()
         import contextlib
         import io

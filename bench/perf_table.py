@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-from fivebar.runtime.docblock import splice
+from fivebar.runtime.docblock import rewrite_block
 
 ROOT = Path(__file__).resolve().parent.parent
 RECORD = ROOT / "bench" / "perf.json"
@@ -110,15 +109,8 @@ def main(argv=None) -> int:
     parser.add_argument("--check", action="store_true", help="exit 1 when README.md's block differs from the record")
     args = parser.parse_args(argv)
     block = render(json.loads(RECORD.read_text(encoding="utf-8")))
-    text = README.read_text(encoding="utf-8")
-    new = splice(text, BEGIN, END, block, "README.md")
-    if args.check:
-        if new != text:
-            print("README.md's performance table differs from bench/perf.json: run `make perf-doc`", file=sys.stderr)
-            return 1
-        return 0
-    README.write_text(new, encoding="utf-8")
-    return 0
+    return rewrite_block(README, BEGIN, END, block, args.check,
+                         "README.md's performance table differs from bench/perf.json: run `make perf-doc`")
 
 
 if __name__ == "__main__":

@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-from fivebar.runtime.docblock import splice
+from fivebar.runtime.docblock import rewrite_block
 
 ROOT = Path(__file__).resolve().parent.parent
 RECORD = ROOT / "bench" / "results.json"
@@ -112,16 +111,9 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--check", action="store_true", help="exit 1 when README.md's block differs from the record")
     args = parser.parse_args(argv)
-    text = README.read_text(encoding="utf-8")
-    new = splice(text, BEGIN, END, render(json.loads(RECORD.read_text(encoding="utf-8"))), "README.md")
-    if args.check:
-        if new != text:
-            print("README.md's Performance table differs from bench/results.json: run `python bench/results_table.py`",
-                  file=sys.stderr)
-            return 1
-        return 0
-    README.write_text(new, encoding="utf-8")
-    return 0
+    block = render(json.loads(RECORD.read_text(encoding="utf-8")))
+    return rewrite_block(README, BEGIN, END, block, args.check,
+                         "README.md's Performance table differs from bench/results.json: run `python bench/results_table.py`")
 
 
 if __name__ == "__main__":

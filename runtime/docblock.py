@@ -13,7 +13,7 @@ import argparse
 import os
 import sys
 
-__all__ = ["splice", "wrapped", "report", "write_or_check"]
+__all__ = ["splice", "wrapped", "report", "write_or_check", "rewrite_block"]
 
 
 def splice(text: str, begin: str, end: str, block: str, where: str) -> str:
@@ -54,3 +54,17 @@ def write_or_check(argv, prog: str, description: str, write, check, fix: str, fr
             print(f"wrote {os.path.relpath(path)}", file=sys.stderr)
         return 0
     return report(check(), fix, fresh)
+
+
+def rewrite_block(path, begin: str, end: str, block: str, check: bool, stale: str) -> int:
+    """Put ``block`` (markers included) between the markers of the file ``path``; with
+    ``check``, only compare: print ``stale`` and return 1 when the file differs."""
+    text = path.read_text(encoding="utf-8")
+    new = splice(text, begin, end, block, path.name)
+    if check:
+        if new != text:
+            print(stale, file=sys.stderr)
+            return 1
+        return 0
+    path.write_text(new, encoding="utf-8")
+    return 0
