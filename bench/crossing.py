@@ -120,30 +120,12 @@ def _pinocchio_agreement(robot, case) -> dict:
     except ImportError:
         return {"skipped": "pinocchio not installed (pip install -e '.[peers]')"}
     from scipy.integrate import solve_ivp
-    P = robot.parameters
-    model = pin.Model()
-    model.gravity.linear = np.array([P.gx, P.gy, 0.0])
-    ends = []
-    for base, a2, a3, m2, m3, c2, c3, I2, I3 in ((P.a11, P.a12, P.a13, P.m12, P.m13, P.a12g, P.a13g, P.I12, P.I13),
-                                                 (P.a21, P.a22, P.a23, P.m22, P.m23, P.a22g, P.a23g, P.I22, P.I23)):
-        j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([base, 0.0, 0.0])), "base")
-        model.appendBodyToJoint(j1, pin.Inertia(m2, np.array([c2, 0.0, 0.0]), np.diag([I2, I2, I2])), pin.SE3.Identity())
-        j2 = model.addJoint(j1, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([a2, 0.0, 0.0])), "elbow")
-        model.appendBodyToJoint(j2, pin.Inertia(m3, np.array([c3, 0.0, 0.0]), np.diag([I3, I3, I3])), pin.SE3.Identity())
-        ends.append((j2, pin.SE3(np.eye(3), np.array([a3, 0.0, 0.0]))))
-    data = model.createData()
-    cm = pin.RigidConstraintModel(pin.ContactType.CONTACT_3D, model, ends[0][0], ends[0][1], ends[1][0], ends[1][1],
-                                  pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-    models, datas = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
-    models.append(cm)
-    datas.append(cm.createData())
-    pin.initConstraintDynamics(model, data, models, datas)
-    prox = pin.ProximalSettings(1e-14, 1e-12, 50)
-    order = [0, 2, 1, 3]
+    from pinocchio_peer import build  # the same Pinocchio five-bar as the perf peer
+    accel = build(robot.parameters)
+    tau = np.zeros(2)
 
     def rhs(t, y):
-        a = pin.constraintDynamics(model, data, y[:4][order], y[4:][order], np.zeros(4), models, datas, prox)
-        return np.concatenate([y[4:], np.asarray(a)[order]])
+        return np.concatenate([y[4:], accel(y[:4], y[4:], tau)])
 
     every = max(1, len(case.t) // 300)
     sol = solve_ivp(rhs, (0.0, case.t[-1]), np.concatenate([case.qt[0], case.qtd[0]]), method="DOP853",
