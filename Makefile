@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= out/demo
 INSTALL_MINUTES := 1-3
 
-.PHONY: bench-record perf-record perf-doc check-perf-doc identification-record bench-viewer drawing-real drawing-real-preview help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc singularity-doc check-singularity-doc test wheel-check bench bench-check docs check-docs first-run demo clean
+.PHONY: bench-ab bench-record perf-record perf-doc check-perf-doc identification-record bench-viewer drawing-real drawing-real-preview help venv regenerate check-generated diff-appendix check-appendix rig-doc check-rig-doc hil-doc singularity-doc check-singularity-doc test wheel-check bench bench-check docs check-docs first-run demo clean
 
 help:
 	@echo "make demo             the main job: the thesis experiment on the emulated rig and a drawing (writes $(OUT))"
@@ -31,6 +31,7 @@ help:
 	@echo "make drawing-real     draw the committed real DXF files (examples/drawings/real) on the emulated rig into bench/drawing_real.json (~10 min)"
 	@echo "make drawing-real-preview  the same, planned only (--controller none), into bench/drawing_real_preview.json (~2 min)"
 	@echo "make bench-record     every benchmark into the committed record bench/results.json, and README's Performance table from it"
+	@echo "make bench-ab         issue 15's floors: main against the commit the issue measured, same machine, into bench/ab_issue15.json (~5 min)"
 	@echo "make perf-doc         re-render README's performance tables from bench/perf.json and bench/results.json"
 	@echo "make check-perf-doc   fail when README's performance tables differ from bench/perf.json or bench/results.json"
 	@echo "make clean            remove .venv and out/"
@@ -136,6 +137,11 @@ perf-doc: $(STAMP)
 check-perf-doc: $(STAMP)
 	$(VPY) bench/perf_table.py --check
 	$(VPY) bench/results_table.py --check
+	$(VPY) bench/ab.py --check
+
+# Issue #15's floors: main against the commit the issue measured, same machine (bench/ab_issue15.json).
+bench-ab: $(STAMP)
+	nice -n 10 $(VPY) bench/ab.py
 
 # Every benchmark into the committed record bench/results.json (README's Performance table).
 bench-record: $(STAMP)
