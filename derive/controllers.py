@@ -16,8 +16,11 @@ A law's inputs are named from one vocabulary (joint index 0 / 1 appended where p
 ``e`` the error set-point - measured angle (rad), ``rate`` the rate estimate (rad/s), each gain,
 each state, ``G`` the model's gravity torque (needs "gravity"), ``m00 m01 m10 m11 bias`` the
 model's M and C q' + G (needs "terms"), ``reflected`` the controller's reflected rotor inertia,
-and the scalars ``dt`` (s), ``alpha`` (the derivative filter's coefficient), ``limit`` (the
-output limit as a motor torque, v_limit / torque_to_voltage) and ``N`` (gear ratio). Its outputs:
+the scalars ``dt`` (s), ``alpha`` (the derivative filter's coefficient), ``limit`` (the
+output limit as a motor torque, v_limit / torque_to_voltage) and ``N`` (gear ratio), and the
+per-sample inputs of :data:`SAMPLED` (``ff`` the feed-forward, given with the set-points as a
+series: the C ``controller`` struct's ``ff``, ``n_ff``; control.Registered's ``feedforward=``).
+Its outputs:
 ``out0, out1`` (a motor torque for side "motor", a joint torque for side "joint"), then each
 state's next value ``<state>_next0, <state>_next1``.
 
@@ -31,12 +34,18 @@ import sympy as sp
 
 from .laws import COMPUTED_TORQUE, PD_GRAVITY, PID_STEP, Law, inline
 
-__all__ = ["Controller", "CONTROLLERS", "controller_laws", "gain_names", "controllers_data", "NEEDS"]
+__all__ = ["Controller", "CONTROLLERS", "controller_laws", "gain_names", "controllers_data", "NEEDS", "SAMPLED",
+           "sampled_fields"]
 
 #: What a controller may need of the model at the measured pose.
 NEEDS = ("none", "gravity", "terms")
 #: The scalar inputs of every law (C expression in the loop).
 _SCALARS = {"dt": "dt", "alpha": "alpha", "limit": "(v_limit / c_ktt)", "N": "c_N"}
+#: The per-sample inputs (per joint): a series given beside the set-points, row min(k, rows - 1)
+#: at sample k (the C controller struct's ``<name>`` (rows x B x 2) and ``n_<name>``; 0 rows: the
+#: input is 0). ``ff``: a feed-forward on the law's side (a motor torque, N m, for side "motor"),
+#: e.g. the drawing plan's model torque, computed in batch before the run.
+SAMPLED = {"ff": "feed-forward torque (N m) on the output side of the law (a motor torque for side motor)"}
 
 
 @dataclass(frozen=True)
@@ -120,6 +129,15 @@ CONTROLLERS = (
                gains=("kp", "ki", "kd"), state=_PID_STATE, needs="gravity", side="motor",
                law=_with_prev(_two_joint("pid_gravity", "PID of eq 6.7 plus gravity feed-forward G / N (motor torque).",
                                          PID_STEP, lambda j: _pid(j, ff=_v(f"G{j}") / _v("N")), _PID_OUT))),
+    # The drawing's controller (fivebar.runtime.drawing.client): the plan's model torque
+    # u_ff = [(M + N^2 J_m) q_r'' + C q_r' + G + friction] / N, computed in batch per chunk of
+    # set-points, enters per sample as the input ff.
+    Controller("pid+ff", "pid_ff", 4, "The PID of eq 6.7 plus a per-sample feed-forward motor torque ff (given "
+               "with the set-points, e.g. the plan's model torque; inside the anti-windup's test): the drawing's "
+               "controller.",
+               gains=("kp", "ki", "kd"), state=_PID_STATE, needs="none", side="motor",
+               law=_with_prev(_two_joint("pid_ff", "PID of eq 6.7 plus the per-sample feed-forward ff (motor torque).",
+                                         PID_STEP, lambda j: _pid(j, ff=_v(f"ff{j}")), _PID_OUT))),
 )
 
 
@@ -129,6 +147,7 @@ def _check(controllers) -> None:
     for c in controllers:
         assert c.needs in NEEDS and c.side in ("motor", "joint"), c.name
         allowed = {"e0", "e1", "rate0", "rate1", *_SCALARS, "reflected0", "reflected1"}
+        allowed |= {f"{x}{j}" for x in SAMPLED for j in (0, 1)}
         allowed |= {f"{g}{j}" for g in c.gains for j in (0, 1)}
         allowed |= {f"{s}{j}" for s, _ in c.state for j in (0, 1)}
         if c.needs == "gravity":
@@ -142,6 +161,22 @@ def _check(controllers) -> None:
 
 
 _check(CONTROLLERS)
+
+
+def sampled_fields() -> list:
+    """The controller struct's fields of the per-sample inputs: (name, C type, meaning) each."""
+    fields = []
+    for x, meaning in SAMPLED.items():
+        fields += [(x, "const double *", f"per-sample input: {meaning} (n_{x} x B x 2, row min(k, n_{x} - 1) at "
+                                          f"sample k)"),
+                   (f"n_{x}", "long", f"rows of {x} (0: the input is 0, {x} may be NULL)")]
+    return fields
+
+
+def sampled(c: Controller) -> list:
+    """The per-sample inputs ``c``'s law reads (names of :data:`SAMPLED`)."""
+    used = {s.name for s, _ in c.law.inputs}
+    return [x for x in SAMPLED if f"{x}0" in used or f"{x}1" in used]
 
 
 def controller_laws() -> tuple:
@@ -162,6 +197,8 @@ def _c_arg(c: Controller, name: str, lanes: bool) -> str:
     states = [s for s, _ in c.state]
     if name in _SCALARS:
         return _SCALARS[name]
+    if base in SAMPLED:  # the row of sample k of run r (k, r and B are the loop's, scalar and lanes)
+        return f"(n_{base} > 0 ? {base}[((k < n_{base} ? k : n_{base} - 1) * B + r) * 2 + {j}] : 0.0)"
     if base in states:
         return f"CST[{states.index(base)}][{j}][l]" if lanes else f"cst[{states.index(base)}][{j}]"
     if base in c.gains:
@@ -195,9 +232,9 @@ def controllers_data() -> dict:
         rows.append({
             "name": c.name, "key": c.key, "code": c.code, "doc": c.doc, "gains": list(c.gains),
             "state": [{"name": s, "init": init, "index": i} for i, (s, init) in enumerate(c.state)],
-            "uses": c.needs, "side": c.side, "law": c.law.name, "inputs": ins, "outputs": outs,
+            "uses": c.needs, "side": c.side, "law": c.law.name, "inputs": ins, "outputs": outs, "sampled": sampled(c),
             "c_call": ", ".join([_c_arg(c, n, False) for n in ins] + [_c_out(c, n, False) for n in outs]),
             "c_call_lanes": ", ".join([_c_arg(c, n, True) for n in ins] + [_c_out(c, n, True) for n in outs]),
         })
-    return {"controllers": rows, "gains": list(gain_names()),
+    return {"controllers": rows, "gains": list(gain_names()), "sampled": dict(SAMPLED),
             "n_state": max(1, max(len(c.state) for c in CONTROLLERS))}

@@ -15,7 +15,7 @@ only reads through them). Arrays behind the pointers are run-major (run r, joint
 """
 from __future__ import annotations
 
-from .controllers import CONTROLLERS, gain_names
+from .controllers import CONTROLLERS, gain_names, sampled_fields
 
 __all__ = ["STRUCTS", "ENTRY_POINTS", "abi_data", "FULLCOORD_STRUCTS", "FULLCOORD_ENTRY_POINTS", "fullcoord_abi_data"]
 
@@ -85,10 +85,11 @@ STRUCTS = {
         ("stuck", "int *", "in/out: joint stuck"),
         ("stop_hits", "long *", "in/out: per run, stop events"),
     ],
-    # The gain fields are the registry's (derive/controllers.py): every registered gain, B x 2.
+    # The gain and per-sample fields are the registry's (derive/controllers.py): every registered gain, B x 2.
     "controller": [
         ("ctrl", "int", "the registered controller's code: " + ", ".join(f"{c.code} {c.name}" for c in CONTROLLERS)),
         *((g, "const double *", "gains (B x 2)" if i == 0 else "") for i, g in enumerate(gain_names())),
+        *sampled_fields(),  # the registry's per-sample inputs (the feed-forward ff, n_ff)
         ("alpha", "double", "PID derivative filter coefficient"),
         ("c_ktt", "double", "the controller's torque-to-voltage constant"),
         ("c_N", "double", "the controller's gear ratio (model-based)"),

@@ -9,7 +9,7 @@
   reduced model (the thesis's "future work").
 - :class:`Registered`: any controller of the registry (derive/controllers.py, described in
   generated/controllers.py) by name -- the fast controllers: run_on_rig runs each of them in
-  the generated C loop. ``REGISTERED`` lists the names.
+  the generated C loop. :data:`REGISTERED` lists the names.
 - :func:`joint_setpoint`: Cartesian set-points through the inverse kinematics (fig. 34).
 
 All are batched: gains and set-points broadcast against a leading batch shape.
@@ -30,7 +30,11 @@ from .robot import Robot
 
 __all__ = ["PID", "ModelBased", "Registered", "REGISTERED", "registered_name", "joint_setpoint", "DERIVATIVE_CUTOFF"]
 
-#: The names of the registered (fast) controllers (generated/controllers.py).
+#: The names of the registered (fast) controllers, a tuple of str in the order of their codes
+#: (generated/controllers.py, printed from derive/controllers.py, where a new one is one
+#: entry; each entry's doc, gains, state, needs and side are in
+#: ``fivebar.generated.controllers.CONTROLLERS[name]``). ``Registered(name, dt, ...)`` builds
+#: one; run_on_rig runs it in the generated C loop (scalar, or across lanes when model-free).
 REGISTERED = tuple(registry.CONTROLLERS)
 
 #: Cut-off (Hz) of the PID's derivative filter when neither the caller nor the description
@@ -199,20 +203,39 @@ class Registered:
         measured pose; its description gives the drive constants not given.
     gear_ratio, torque_to_voltage, v_limit, derivative_cutoff, rotor_inertia_reflected :
         As for :class:`PID` and :class:`ModelBased`; a rig's description gives the ones not
-        given (run_on_rig binds them).
+        given (run_on_rig binds them). Units: 1, V/(N m), V, Hz, kg m^2 (joint side, (..., 2)).
+    feedforward : array (n, ..., 2), N m
+        The per-sample feed-forward of a controller whose law reads one (``"pid+ff"``: a motor
+        torque; generated/controllers.py lists it under "sampled"), required there and refused
+        elsewhere: row min(k, n - 1) at the k-th sample since :meth:`reset` (a constant one is
+        one row), each row broadcasting against the set-points' (..., 2).
     **gains : array (..., 2)
-        The controller's gains by name (generated/controllers.py lists each one's), >= 0.
+        The controller's gains by name (generated/controllers.py lists each one's), >= 0; the
+        PIDs' on the motor side as :class:`PID`'s (N m/rad, N m/(rad s), N m s/rad), the
+        model-based ones' as :class:`ModelBased`'s.
 
     The law is the generated one (generated/laws.py, the C loop's); the output, a motor torque
     or a joint torque (the entry's side), becomes volts through the gearbox and the
     torque-to-voltage constant, saturated at +-v_limit.
+
+    Example: ``Registered("pid", dt=1e-3, kp=[1.7, 2.3], ki=[0.1, 0.1], kd=[0.1, 0.1])`` is
+    :class:`PID` with Table 13's gains, and ``run_on_rig(rig, ctrl, setpoint, 1.0)`` runs it in
+    C. A controller of one's own (any object with ``volts(setpoint, q[, qd])``) runs on the
+    NumPy loop instead.
     """
 
     def __init__(self, name: str, dt: float, robot=None, gear_ratio: float | None = None,
                  torque_to_voltage: float | None = None, v_limit: float | None = None,
-                 derivative_cutoff: float | None | str = FROM_DESCRIPTION, rotor_inertia_reflected=0.0, **gains):
+                 derivative_cutoff: float | None | str = FROM_DESCRIPTION, rotor_inertia_reflected=0.0,
+                 feedforward=None, **gains):
         validation.choice(name, "name", REGISTERED)
         spec = registry.CONTROLLERS[name]
+        if "ff" in spec["sampled"] and feedforward is None:
+            raise ArgumentError("feedforward", f"the controller {name!r} adds a per-sample feed-forward: give "
+                                               "feedforward= (n, ..., 2) N m, one row per sample (one row: constant)")
+        if "ff" not in spec["sampled"] and feedforward is not None:
+            raise ArgumentError("feedforward", f"the controller {name!r} takes no feed-forward (those that do: "
+                                f"{', '.join(n for n, c in registry.CONTROLLERS.items() if 'ff' in c['sampled'])})")
         if set(gains) != set(spec["gains"]):
             raise ArgumentError("gains", f"the controller {name!r} takes the gains {', '.join(spec['gains'])}, "
                                 f"got {', '.join(sorted(gains)) or 'none'}")
@@ -229,6 +252,14 @@ class Registered:
         for g, v in self.gains.items():  # also as attributes, as PID's (run_on_rig checks their shapes)
             setattr(self, g, v)
         self.reflected = np.asarray(rotor_inertia_reflected, float)
+        self.feedforward = None
+        if feedforward is not None:
+            ff = validation.real_array(feedforward, "feedforward", "feed-forward torque in N m, (n, ..., 2)", 2)
+            if ff.ndim < 2 or ff.shape[0] < 1:
+                raise ArgumentError("feedforward", "feedforward must have shape (n, ..., 2) with n >= 1 rows, one per "
+                                                   f"sample (a constant one: one row), got shape {ff.shape}")
+            self.feedforward = ff
+        self._ff, self._sample = None, 0
         self._given = {"ktt": torque_to_voltage is not None, "v_limit": v_limit is not None, "cutoff": cutoff_given,
                        "N": gear_ratio is not None}
         P = robot.parameters if robot is not None else None
@@ -248,6 +279,18 @@ class Registered:
 
     def reset(self):
         self.state = None
+        self._sample = 0
+
+    def feedforward_rows(self, shape: tuple) -> np.ndarray | None:
+        """The feed-forward (n, *shape) N m for set-points of ``shape`` (batch + (2,)), or None.
+
+        Raises ShapeError when a row does not broadcast to ``shape``."""
+        ff = self.feedforward
+        if ff is None:
+            return None
+        validation.agree(tuple(shape), f"the set-points' shape {tuple(shape)} (the rig's batch + (2,))",
+                         **{"feedforward row": ff.shape[1:]})
+        return np.broadcast_to(ff, (ff.shape[0],) + tuple(shape))
 
     def bind(self, parameters) -> None:
         """Take the drive constants not given from a robot description (run_on_rig does this)."""
@@ -268,9 +311,13 @@ class Registered:
         spec = self.spec
         if self.state is None:
             self.state = {s: (e.copy() if init == "error" else np.zeros_like(e)) for s, init in spec["state"]}
+            self._ff = self.feedforward_rows(e.shape)
         vals = {"dt": self.dt, "alpha": self.alpha, "limit": self.v_limit / self.ktt, "N": self.N}
         per_joint = {"e": e, "rate": qd, "reflected": np.broadcast_to(self.reflected, e.shape), **self.state,
                      **{g: np.broadcast_to(v, e.shape) for g, v in self.gains.items()}}
+        if self._ff is not None:  # the per-sample input of this sample: row min(k, n - 1)
+            per_joint["ff"] = self._ff[min(self._sample, len(self._ff) - 1)]
+        self._sample += 1
         if spec["needs"] == "gravity":
             per_joint["G"] = self.robot.reduced_gravity(q)
         elif spec["needs"] == "terms":
@@ -301,6 +348,11 @@ def registered_name(controller) -> str | None:
     if type(controller) is Registered:
         return controller.name
     return None
+
+
+def feedforward_rows(controller, shape: tuple):
+    """The per-sample feed-forward (n_ff, *shape) N m a registered controller adds, or None."""
+    return controller.feedforward_rows(shape) if type(controller) is Registered else None
 
 
 def registered_gains(controller) -> dict:

@@ -239,10 +239,13 @@ def test_pid_law_is_written_once():
     from importlib import resources
     runtime = Path(str(resources.files("fivebar.runtime")))
     generated = Path(str(resources.files("fivebar.generated")))
-    for path in (runtime / "control.py", runtime / "drawing" / "client.py"):
+    # control.PID calls pid_step; the drawing client runs the registry's "pid+ff" (eq 6.7 on both
+    # joints plus a per-sample feed-forward, generated from derive/controllers.py).
+    for path, call in ((runtime / "control.py", "laws.pid_step("),
+                       (runtime / "drawing" / "client.py", 'scalar_law(_PID_FF["law"])')):
         text = path.read_text()
-        calls = "laws.pid_step(" in text or "scalar_law(laws.pid_step)" in text
-        assert calls and "winding" not in text and "0.7 *" not in text, path
+        assert call in text and "winding" not in text and "0.7 *" not in text and "trial" not in text, path
+    assert 'registry.CONTROLLERS["pid+ff"]' in (runtime / "drawing" / "client.py").read_text()
     loop = (generated / "physical_loop.c").read_text()
     # The loop runs the registered controller "pid" (derive/controllers.py): eq 6.7's law
     # inlined on both joints, printed once, called by the scalar loop and the lanes.

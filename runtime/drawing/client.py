@@ -15,6 +15,9 @@ Controllers (``controller=``), all per joint on the motor side (volts = K_tt u, 
   integral action Ki = 10, Kd / 5: measured on the emulated rig, see docs/drawing.md)
   plus the model feedforward of the plan: u_ff = [(M + N^2 J_m) q_r'' + C q_r' + G +
   b q_r' + tau_c sign(q_r')] / N (the description's viscous and Coulomb friction).
+  Per sample the registry's controller "pid+ff" (derive/controllers.py: eq 6.7 on both
+  joints plus the per-sample input ff, the feed-forward computed in batch per chunk) runs;
+  "pid" is that law with ff = 0 (the registry's "pid" plus zero, the same numbers).
 - ``"computed-torque"``: tau = (M(q) + N^2 J_m)(q_r'' + Kd e' + Kp e) + C(q, q') q' + G(q)
   + the same friction compensation, on the measured state (q' filtered from the encoders).
 """
@@ -25,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fivebar.generated import controllers as registry
 from fivebar.generated import laws
 
 from ..errors import FivebarError
@@ -275,7 +279,18 @@ def _flush(store, qbuf, vbuf, filled):
     filled[1] = 0
 
 
-_pid_step = scalar_law(laws.pid_step)
+#: The registry's "pid+ff" (derive/controllers.py): the PID of eq 6.7 on both joints plus the
+#: per-sample feed-forward ff0, ff1 (motor torque), the generated NumPy law run on floats
+#: (:mod:`.scalar`; bit for bit the NumPy law, which the C loop's agrees with).
+_PID_FF = registry.CONTROLLERS["pid+ff"]
+_pid_ff = scalar_law(_PID_FF["law"])
+#: Where each of the law's outputs is in the tuple it returns.
+_AT = {name: i for i, name in enumerate(_PID_FF["outputs"])}
+
+
+def _pid_start(e):
+    """The PID's state at the start (registry: each state at 0 or at the first error), per joint."""
+    return {s: (e if init == "error" else (0.0, 0.0)) for s, init in _PID_FF["state"]}
 
 
 def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, ff, qdd_r, pen_r, controller, kp, ki, kd, dt,
@@ -287,7 +302,9 @@ def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, ff, qdd_r,
     Returns (state, next k, done)."""
     m = len(q_r)
     if state is None:
-        state = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, int(pen_r[0])]    # e_prev, integral, d filtered (x2), pen
+        # Sample 0 measured the calibration pose the encoders are zeroed at, set-point q_r[0].
+        st = _pid_start((float(q_r[0, 0] - zero[0]), float(q_r[0, 1] - zero[1])))
+        state = [*st["e_prev"], *st["integral"], *st["d"], int(pen_r[0])]
     ep0, ep1, i0, i1, d0, d1, pen_prev = state
     if ff is None:
         ff = np.zeros((m, 2))
@@ -299,7 +316,9 @@ def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, ff, qdd_r,
     kd0, kd1 = float(kd[0]), float(kd[1])
     z0, z1 = float(zero[0]), float(zero[1])
     step = 2 * np.pi / cpr
-    read, write, pid = card.task_read_encoder, card.write_analog, _pid_step
+    read, write, pid = card.task_read_encoder, card.write_analog, _pid_ff
+    at_u0, at_u1, at_i0, at_i1, at_d0, at_d1 = (_AT[o] for o in ("out0", "out1", "integral_next0", "integral_next1",
+                                                                "d_next0", "d_next1"))
     if filled[1] == 0:
         filled[0] = k
     row = k - filled[0]
@@ -313,11 +332,12 @@ def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, ff, qdd_r,
             c0, c1 = counts.tolist()
             q0, q1 = z0 + c0 * step, z1 + c1 * step
             e0, e1 = r0[j] - q0, r1[j] - q1
-            # The PID of eq 6.7 (control.PID's law, generated from derive/laws.py): the
+            # The registry's "pid+ff" (eq 6.7, the law of control.PID and of the C loop): the
             # feed-forward inside the saturation test, conditional integration per joint.
-            u0, i0, d0 = pid(e0, ep0, i0, d0, kp0, ki0, kd0, f0[j], dt, alpha_d, limit)
-            u1, i1, d1 = pid(e1, ep1, i1, d1, kp1, ki1, kd1, f1[j], dt, alpha_d, limit)
-            v0, v1 = u0 * ktt, u1 * ktt
+            out = pid(e0=e0, e1=e1, e_prev0=ep0, e_prev1=ep1, integral0=i0, integral1=i1, d0=d0, d1=d1, ff0=f0[j],
+                      ff1=f1[j], kp0=kp0, kp1=kp1, ki0=ki0, ki1=ki1, kd0=kd0, kd1=kd1, dt=dt, alpha=alpha_d, limit=limit)
+            i0, i1, d0, d1 = out[at_i0], out[at_i1], out[at_d0], out[at_d1]
+            v0, v1 = out[at_u0] * ktt, out[at_u1] * ktt
             v0 = vmax if v0 > vmax else -vmax if v0 < -vmax else v0      # the DAC's range
             v1 = vmax if v1 > vmax else -vmax if v1 < -vmax else v1
             volts[0], volts[1] = v0, v1
