@@ -121,3 +121,101 @@ def test_the_new_controller_is_one_definition(gravity_robot):
     loop = (roots["generated"] / "physical_loop.c").read_text()
     assert "ctrl == 3" in loop and "fivebar_physical_law_ctrl_pid_gravity(" in loop
     assert registry.CONTROLLERS["pid+g"]["needs"] == "gravity" and registry.CONTROLLERS["pid+g"]["code"] == 3
+
+
+# --- "pid+ff": the PID of eq 6.7 plus a per-sample feed-forward (the drawing's controller) -------
+
+def _ff_series(n, B, dt=1e-3):
+    """A motor-torque feed-forward (n, B, 2) N m that differs per run, joint and sample."""
+    t = dt * np.arange(n)[:, None, None]
+    r = np.arange(B)[None, :, None]
+    j = np.array([1.0, -0.7])[None, None, :]
+    return 0.03 * j * np.sin(2 * np.pi * (1.0 + 0.5 * r) * t) + 0.005 * r
+
+
+@pytest.fixture(scope="module")
+def pid_ff_runs(robot):
+    """pid+ff with a per-run, per-sample feed-forward, 0.5 s on the default rig (friction with
+    sticking), on the C loop and the NumPy reference; and "pid" beside it."""
+    n, B = 501, 2
+    sp = SP[None] + np.radians(3.0) * np.sin(np.linspace(0, np.pi, n))[:, None, None]
+    ff = _ff_series(n, B)
+    out = {}
+    for engine in ("c", "numpy"):
+        rig = Rig(robot, batch=(B,), q0=T10, engine=engine)
+        out[engine] = run_on_rig(rig, Registered("pid+ff", dt=1e-3, feedforward=ff, **GAINS), sp, 0.5)
+    rig = Rig(robot, batch=(B,), q0=T10, engine="c")
+    out["pid"] = run_on_rig(rig, Registered("pid", dt=1e-3, **GAINS), sp, 0.5)
+    rig = Rig(robot, batch=(B,), q0=T10, engine="c")
+    out["zero ff"] = run_on_rig(rig, Registered("pid+ff", dt=1e-3, feedforward=np.zeros((1, 2)), **GAINS), sp, 0.5)
+    return out
+
+
+def test_pid_ff_runs_the_same_in_numpy_and_c(pid_ff_runs):
+    a, b = pid_ff_runs["c"], pid_ff_runs["numpy"]
+    assert a.q.shape == b.q.shape == (501, 2, 2)
+    assert np.abs(a.q - b.q).max() <= 1e-9
+    assert np.abs(a.u - b.u).max() <= 1e-9
+    # The feed-forward reaches the volts: not the plain PID ...
+    assert np.abs(a.u - pid_ff_runs["pid"].u).max() > 0.05
+    # ... which it is, to the bit, with a zero feed-forward (the same law plus 0).
+    np.testing.assert_array_equal(pid_ff_runs["zero ff"].u, pid_ff_runs["pid"].u)
+    np.testing.assert_array_equal(pid_ff_runs["zero ff"].q, pid_ff_runs["pid"].q)
+
+
+def test_pid_ff_volts_are_the_pid_plus_the_feed_forward_at_the_first_sample(robot):
+    """At sample 0 the error is 0 (set-point at the start pose): the PID adds nothing and the DAC
+    puts out ff K_tt, in C and in NumPy, per run."""
+    ff = _ff_series(5, 2) + 0.05
+    ktt = robot.parameters.torque_to_voltage
+    for engine in ("c", "numpy"):
+        rig = Rig(robot, batch=(2,), q0=T10, engine=engine)
+        traj = run_on_rig(rig, Registered("pid+ff", dt=1e-3, feedforward=ff, **GAINS), np.broadcast_to(T10, (2, 2)),
+                          0.004)
+        dac = 20.0 / 4096  # the 12-bit DAC's step over +-10 V
+        assert np.abs(traj.u[0] - ff[0] * ktt).max() <= dac, engine
+
+
+def test_pid_ff_in_the_lanes_and_threads_is_one_run_at_a_time(robot):
+    """16 runs (two lane-aligned groups, one per thread, each with its copy of the feed-forward's
+    columns) against the scalar loop, run by run."""
+    B, n = 16, 301
+    rng = np.random.default_rng(3)
+    sp = T10 + rng.normal(0, 0.05, (B, 2))
+    ff = _ff_series(n, B)
+    out = {}
+    for lanes, threads in ((True, 2), (False, 1)):
+        rig = Rig(robot, batch=(B,), q0=T10, engine="c")
+        rig._engine.lanes, rig._engine.threads = lanes, threads
+        out[lanes] = run_on_rig(rig, Registered("pid+ff", dt=1e-3, feedforward=ff, kp=[1.7, 2.3], ki=[5.0, 5.0],
+                                                kd=[0.1, 0.1]), sp, 0.3)
+    assert np.abs(out[True].q - out[False].q).max() <= 1e-12
+    assert np.abs(out[True].u - out[False].u).max() <= 1e-12
+    # Each run saw its own column: swapping two runs' feed-forward changes their volts.
+    assert np.abs(out[True].u[:, 0] - out[True].u[:, 9]).max() > 0.01
+
+
+def test_bad_feed_forwards_are_refused_by_name(robot):
+    with pytest.raises(ArgumentError, match="feedforward="):
+        Registered("pid+ff", dt=1e-3, **GAINS)
+    with pytest.raises(ArgumentError, match="takes no feed-forward"):
+        Registered("pid", dt=1e-3, feedforward=np.zeros((3, 2)), **GAINS)
+    with pytest.raises(ArgumentError, match=r"\(n, \.\.\., 2\)"):
+        Registered("pid+ff", dt=1e-3, feedforward=[0.1, 0.2], **GAINS)
+    with pytest.raises(ArgumentError, match="finite"):
+        Registered("pid+ff", dt=1e-3, feedforward=[[np.nan, 0.2]], **GAINS)
+    for engine in ("c", "numpy"):
+        rig = Rig(robot, batch=(2,), engine=engine)
+        with pytest.raises(ArgumentError, match="feedforward row"):
+            run_on_rig(rig, Registered("pid+ff", dt=1e-3, feedforward=np.zeros((4, 3, 2)), **GAINS), SP, 0.01)
+
+
+def test_the_fast_controllers_are_exported_by_name():
+    import fivebar.runtime as runtime
+    assert runtime.Registered is Registered and runtime.REGISTERED == REGISTERED
+    assert {"Registered", "REGISTERED"} <= set(runtime.__all__)
+    assert REGISTERED == tuple(registry.CONTROLLERS) and "pid+ff" in REGISTERED
+    assert [registry.CONTROLLERS[n]["code"] for n in REGISTERED] == list(range(len(REGISTERED)))
+    assert registry.CONTROLLERS["pid+ff"]["sampled"] == ("ff",) and registry.CONTROLLERS["pid"]["sampled"] == ()
+    for text in (Registered.__doc__, runtime.__doc__):
+        assert "feedforward" in text and "(..., 2)" in text

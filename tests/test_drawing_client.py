@@ -85,6 +85,17 @@ def test_the_scalar_pid_is_the_generated_law_bit_for_bit():
     np.testing.assert_array_equal(got, np.stack(ref, -1))
     held = ref[1] == x[:, 2]
     assert 0.1 < held.mean() < 0.9                    # both branches of the conditional integration
+    # The client's law, the registry's "pid+ff" (both joints at once), the same way.
+    from fivebar.generated import controllers as registry
+    spec = registry.CONTROLLERS["pid+ff"]
+    g = scalar_law(spec["law"])
+    names = ("e", "e_prev", "integral", "d", "kp", "ki", "kd", "ff")
+    kw = {f"{n}{j}": x[j::2, i][:2000] for i, n in enumerate(names) for j in (0, 1)}
+    lim2 = limit[:2000]
+    ref2 = spec["law"](**kw, dt=1e-3, alpha=0.3, limit=lim2)
+    got2 = np.array([g(**{k: float(v[i]) for k, v in kw.items()}, dt=1e-3, alpha=0.3, limit=float(lim2[i]))
+                     for i in range(2000)])
+    np.testing.assert_array_equal(got2, np.stack(np.broadcast_arrays(*ref2), -1))
 
 
 def test_a_scalar_law_fails_at_once_on_numpy_it_lacks():
@@ -109,3 +120,47 @@ def test_chunks_and_a_trace_file_change_nothing(setup, tmp_path):
     np.testing.assert_array_equal(got.volts, ref.volts)
     np.testing.assert_allclose(got.t, ref.t, atol=1e-12)
     assert (tmp_path / "trace.bin").stat().st_size == len(p.t) * 5 * 8
+
+
+def test_the_drawing_runs_the_registered_pid_ff(setup):
+    """The client's volts are those of control.Registered("pid+ff") (the registry's law through
+    NumPy, not the client's float loop) fed the trace's measured angles and the plan's
+    feed-forward: the drawing runs the registered controller, sample for sample."""
+    from fivebar.runtime.control import Registered
+    from fivebar.runtime.drawing.client import DEFAULT_GAINS, _feedforward_motor
+    robot, strokes, p = setup
+    quarc.configure(robot=robot)
+    trace = stream(robot, p)
+    P = robot.parameters
+    (kp, ki, kd) = DEFAULT_GAINS
+    ff = _feedforward_motor(robot, p.q, p.qd, p.qdd)
+    reg = Registered("pid+ff", dt=p.dt, feedforward=ff, kp=kp, ki=ki, kd=kd, torque_to_voltage=P.torque_to_voltage,
+                     v_limit=P.dac_range, derivative_cutoff=P.derivative_cutoff)
+    volts = np.array([reg.volts(p.q[k], trace.q[k]) for k in range(len(trace.t))])
+    assert len(trace.t) == len(p.t)
+    np.testing.assert_allclose(trace.volts, volts, rtol=0, atol=1e-12)
+    assert np.abs(trace.volts).max() > 0.5  # it drove the joints
+
+
+def test_the_feed_forward_balances_the_kinetic_energy(setup):
+    """The plan's model feed-forward u_ff = [(M + N^2 J_m) q_r'' + C q_r' + G + friction] / N
+    against a conservation law (no gravity on the drawing's robot): the work of the joint
+    torque without its friction part, integrated along the plan, is the change of the kinetic
+    energy 1/2 q_r'^T (M + N^2 J_m) q_r' (the C q' term does no work). Without C q' it is not."""
+    from fivebar.runtime.drawing.client import _feedforward_motor, friction_compensation
+    robot, strokes, p = setup
+    P = robot.parameters
+    assert np.all(robot.reduced_gravity(p.q) == 0)
+    tau = _feedforward_motor(robot, p.q, p.qd, p.qdd) * P.gear_ratio - friction_compensation(P, p.qd)
+    M, bias = robot.reduced_terms(p.q, p.qd)
+    M = M + P.gear_ratio**2 * P.rotor_inertia * np.eye(2)
+    kinetic = 0.5 * np.einsum("ni,nij,nj->n", p.qd, M, p.qd)
+
+    def imbalance(torque):
+        power = np.sum(torque * p.qd, axis=-1)
+        work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(p.t))])
+        return np.abs(work - (kinetic - kinetic[0])).max()
+
+    assert kinetic.max() > 1e-4  # J: the circle is drawn at speed
+    assert imbalance(tau) < 0.01 * kinetic.max()         # measured 0.42 % (the trapezoid at 1 kHz)
+    assert imbalance(tau - bias) > 0.03 * kinetic.max()  # measured 4.9 %: the C q' term counts
