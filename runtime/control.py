@@ -30,6 +30,10 @@ from .robot import Robot
 
 __all__ = ["PID", "ModelBased", "Registered", "REGISTERED", "registered_name", "joint_setpoint", "DERIVATIVE_CUTOFF"]
 
+#: Registered's keyword for each per-sample input of the registry's vocabulary
+#: (generated/controllers.py SAMPLED): "ff" is given as ``feedforward=``.
+SAMPLED_KEYWORDS = {"ff": "feedforward"}
+
 #: The names of the registered (fast) controllers, a tuple of str in the order of their codes
 #: (generated/controllers.py, printed from derive/controllers.py, where a new one is one
 #: entry; each entry's doc, gains, state, needs and side are in
@@ -230,12 +234,14 @@ class Registered:
                  feedforward=None, **gains):
         validation.choice(name, "name", REGISTERED)
         spec = registry.CONTROLLERS[name]
-        if "ff" in spec["sampled"] and feedforward is None:
-            raise ArgumentError("feedforward", f"the controller {name!r} adds a per-sample feed-forward: give "
-                                               "feedforward= (n, ..., 2) N m, one row per sample (one row: constant)")
-        if "ff" not in spec["sampled"] and feedforward is not None:
-            raise ArgumentError("feedforward", f"the controller {name!r} takes no feed-forward (those that do: "
-                                f"{', '.join(n for n, c in registry.CONTROLLERS.items() if 'ff' in c['sampled'])})")
+        given = {"ff": feedforward}
+        for x, key in SAMPLED_KEYWORDS.items():
+            if x in spec["sampled"] and given[x] is None:
+                raise ArgumentError(key, f"the controller {name!r} reads a per-sample input ({registry.SAMPLED[x]}): "
+                                         f"give {key}= (n, ..., 2), one row per sample (one row: constant)")
+            if x not in spec["sampled"] and given[x] is not None:
+                raise ArgumentError(key, f"the controller {name!r} takes no {key} (those that do: "
+                                    f"{', '.join(n for n, c in registry.CONTROLLERS.items() if x in c['sampled'])})")
         if set(gains) != set(spec["gains"]):
             raise ArgumentError("gains", f"the controller {name!r} takes the gains {', '.join(spec['gains'])}, "
                                 f"got {', '.join(sorted(gains)) or 'none'}")
@@ -252,14 +258,19 @@ class Registered:
         for g, v in self.gains.items():  # also as attributes, as PID's (run_on_rig checks their shapes)
             setattr(self, g, v)
         self.reflected = np.asarray(rotor_inertia_reflected, float)
-        self.feedforward = None
-        if feedforward is not None:
-            ff = validation.real_array(feedforward, "feedforward", "feed-forward torque in N m, (n, ..., 2)", 2)
-            if ff.ndim < 2 or ff.shape[0] < 1:
-                raise ArgumentError("feedforward", "feedforward must have shape (n, ..., 2) with n >= 1 rows, one per "
-                                                   f"sample (a constant one: one row), got shape {ff.shape}")
-            self.feedforward = ff
-        self._ff, self._sample = None, 0
+        #: The per-sample inputs (vocabulary name -> (n, ..., 2) array), e.g. {"ff": feedforward}.
+        self.sampled = {}
+        for x, value in given.items():
+            if value is None:
+                continue
+            key = SAMPLED_KEYWORDS[x]
+            arr = validation.real_array(value, key, f"{registry.SAMPLED[x]}, (n, ..., 2)", 2)
+            if arr.ndim < 2 or arr.shape[0] < 1:
+                raise ArgumentError(key, f"{key} must have shape (n, ..., 2) with n >= 1 rows, one per sample (a "
+                                         f"constant one: one row), got shape {arr.shape}")
+            self.sampled[x] = arr
+        self.feedforward = self.sampled.get("ff")
+        self._rows, self._sample = {}, 0
         self._given = {"ktt": torque_to_voltage is not None, "v_limit": v_limit is not None, "cutoff": cutoff_given,
                        "N": gear_ratio is not None}
         P = robot.parameters if robot is not None else None
@@ -281,16 +292,16 @@ class Registered:
         self.state = None
         self._sample = 0
 
-    def feedforward_rows(self, shape: tuple) -> np.ndarray | None:
-        """The feed-forward (n, *shape) N m for set-points of ``shape`` (batch + (2,)), or None.
+    def sampled_rows(self, shape: tuple) -> dict:
+        """The per-sample inputs for set-points of ``shape`` (batch + (2,)): name -> (n, *shape).
 
         Raises ShapeError when a row does not broadcast to ``shape``."""
-        ff = self.feedforward
-        if ff is None:
-            return None
-        validation.agree(tuple(shape), f"the set-points' shape {tuple(shape)} (the rig's batch + (2,))",
-                         **{"feedforward row": ff.shape[1:]})
-        return np.broadcast_to(ff, (ff.shape[0],) + tuple(shape))
+        out = {}
+        for x, arr in self.sampled.items():
+            validation.agree(tuple(shape), f"the set-points' shape {tuple(shape)} (the rig's batch + (2,))",
+                             **{f"{SAMPLED_KEYWORDS[x]} row": arr.shape[1:]})
+            out[x] = np.broadcast_to(arr, (arr.shape[0],) + tuple(shape))
+        return out
 
     def bind(self, parameters) -> None:
         """Take the drive constants not given from a robot description (run_on_rig does this)."""
@@ -311,12 +322,12 @@ class Registered:
         spec = self.spec
         if self.state is None:
             self.state = {s: (e.copy() if init == "error" else np.zeros_like(e)) for s, init in spec["state"]}
-            self._ff = self.feedforward_rows(e.shape)
+            self._rows = self.sampled_rows(e.shape)
         vals = {"dt": self.dt, "alpha": self.alpha, "limit": self.v_limit / self.ktt, "N": self.N}
         per_joint = {"e": e, "rate": qd, "reflected": np.broadcast_to(self.reflected, e.shape), **self.state,
                      **{g: np.broadcast_to(v, e.shape) for g, v in self.gains.items()}}
-        if self._ff is not None:  # the per-sample input of this sample: row min(k, n - 1)
-            per_joint["ff"] = self._ff[min(self._sample, len(self._ff) - 1)]
+        for x, rows in self._rows.items():  # the per-sample inputs of this sample: row min(k, n - 1)
+            per_joint[x] = rows[min(self._sample, len(rows) - 1)]
         self._sample += 1
         if spec["needs"] == "gravity":
             per_joint["G"] = self.robot.reduced_gravity(q)
@@ -350,9 +361,9 @@ def registered_name(controller) -> str | None:
     return None
 
 
-def feedforward_rows(controller, shape: tuple):
-    """The per-sample feed-forward (n_ff, *shape) N m a registered controller adds, or None."""
-    return controller.feedforward_rows(shape) if type(controller) is Registered else None
+def sampled_rows(controller, shape: tuple) -> dict:
+    """The per-sample inputs of a registered controller (name -> (n, *shape)); {} for the others."""
+    return controller.sampled_rows(shape) if type(controller) is Registered else {}
 
 
 def registered_gains(controller) -> dict:

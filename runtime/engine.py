@@ -19,7 +19,7 @@ from fivebar.generated import controllers as registry
 from fivebar.generated import laws
 from fivebar.generated import loop_abi as ABI
 
-from .control import PID, feedforward_rows, registered_gains, registered_name
+from .control import PID, registered_gains, registered_name, sampled_rows
 from .threads import LANE_ALIGN, run_groups, thread_count
 from .errors import STATUS_ERRORS, BackendError, ConfigurationError, NonFiniteError
 from .runs import ENERGY_ATOL, ENERGY_RTOL, SimulationError, StepRejectedError, Trajectory, log_steps, single_run_log
@@ -300,8 +300,9 @@ class CRigEngine:
         alpha = getattr(controller, "alpha", 1.0)
         c_N = 1.0 if type(controller) is PID else controller.N
         refl = _c64(getattr(controller, "reflected", 0.0), shape).reshape(B, 2)
-        ff = feedforward_rows(controller, shape)  # the registry's per-sample input (n_ff, B, 2), or None
-        ff = None if ff is None else np.ascontiguousarray(ff, dtype=np.float64).reshape(len(ff), B, 2)
+        # The registry's per-sample inputs (e.g. the feed-forward ff): (n_x, B, 2) each, fields x and n_x.
+        sampled = {x: np.ascontiguousarray(a, dtype=np.float64).reshape(len(a), B, 2)
+                   for x, a in sampled_rows(controller, shape).items()}
         model = getattr(controller, "robot", None)
         tol = (model if model is not None else rig.robot).singular_tol
         c_ktt, v_limit = controller.ktt, controller.v_limit
@@ -320,14 +321,14 @@ class CRigEngine:
                                                 "reflected", "zero", "stuck", "stop_hits")))
         ctl = ABI.Controller(ctrl=ctrl, **{g: _ptr(a) for g, a in gains.items()}, alpha=float(alpha), c_ktt=float(c_ktt),
                              c_N=float(c_N), v_limit=float(v_limit), ctrl_reflected=_ptr(refl), singular_tol=float(tol),
-                             velocity_alpha=float(velocity_alpha), ff=None if ff is None else _ptr(ff),
-                             n_ff=0 if ff is None else len(ff))
+                             velocity_alpha=float(velocity_alpha), **{x: _ptr(a) for x, a in sampled.items()},
+                             **{f"n_{x}": len(a) for x, a in sampled.items()})
         record = ABI.RunLog(n=int(n), n_sp=int(n_sp), log_every=int(log_every), n_log=n_log, sp=_ptr(sp),
                             q_log=_ptr(q_log), qd_log=_ptr(qd_log),
                             u_log=_ptr(u_log), status=_ptr(status), failed_at=_ptr(failed_at))
         if fn is self.loop._rig_run_lanes and B >= 2 * LANE_ALIGN and thread_count(self.threads) > 1:
             _run_lane_groups(fn, B, cfg, st, ctl, record, gains, refl, sp, (q_log, qd_log, u_log), status, failed_at,
-                             n_log, self.threads, ff)
+                             n_log, self.threads, sampled)
         else:
             fn(B, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(ctl), ctypes.byref(record))
         self._store(st)
@@ -356,7 +357,8 @@ def _copy_struct(struct):
     return copy
 
 
-def _run_lane_groups(fn, B, cfg, st, ctl, record, gains, refl, sp, logs, status, failed_at, n_log, threads, ff=None):
+def _run_lane_groups(fn, B, cfg, st, ctl, record, gains, refl, sp, logs, status, failed_at, n_log, threads,
+                     sampled=None):
     """rig_run_lanes over lane-aligned groups of the B runs, one group per thread (ctypes
     releases the GIL). The per-run arrays are passed at their group's offset; the set-points
     and the logs (time-major: (n_sp | n_log, B, 2)) are per group and copied in / out."""
@@ -369,9 +371,9 @@ def _run_lane_groups(fn, B, cfg, st, ctl, record, gains, refl, sp, logs, status,
         for g, a in gains.items():
             setattr(c, g, a[s:e].ctypes.data)
         c.ctrl_reflected = refl[s:e].ctypes.data
-        g_ff = None if ff is None else np.ascontiguousarray(ff[:, s:e])  # per group, as the set-points
-        if g_ff is not None:
-            c.ff = _ptr(g_ff)
+        g_sampled = {x: np.ascontiguousarray(a[:, s:e]) for x, a in (sampled or {}).items()}  # as the set-points
+        for x, a in g_sampled.items():
+            setattr(c, x, _ptr(a))
         rec.sp, rec.q_log, rec.qd_log, rec.u_log = (_ptr(a) for a in (g_sp, *g_logs))
         rec.status, rec.failed_at = status[s:e].ctypes.data, failed_at[s:e].ctypes.data
         fn(e - s, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(c), ctypes.byref(rec))

@@ -462,7 +462,7 @@ def rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff=50.0,
         if isinstance(g, np.ndarray):
             agree(shape, f"the rig's batch {rig.batch}", **{f"controller.{name}": g.shape})
     if _is_a(controller, "fivebar.runtime.control", "Registered"):
-        controller.feedforward_rows(shape)  # its per-sample feed-forward's rows against the batch
+        controller.sampled_rows(shape)  # its per-sample inputs' rows (the feed-forward) against the batch
     check_controller_period(controller, rig.sample_rate)
     steps = duration * rig.sample_rate
     if not steps <= MAX_STEPS:

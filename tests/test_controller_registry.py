@@ -198,7 +198,7 @@ def test_pid_ff_in_the_lanes_and_threads_is_one_run_at_a_time(robot):
 def test_bad_feed_forwards_are_refused_by_name(robot):
     with pytest.raises(ArgumentError, match="feedforward="):
         Registered("pid+ff", dt=1e-3, **GAINS)
-    with pytest.raises(ArgumentError, match="takes no feed-forward"):
+    with pytest.raises(ArgumentError, match="takes no feedforward"):
         Registered("pid", dt=1e-3, feedforward=np.zeros((3, 2)), **GAINS)
     with pytest.raises(ArgumentError, match=r"\(n, \.\.\., 2\)"):
         Registered("pid+ff", dt=1e-3, feedforward=[0.1, 0.2], **GAINS)
