@@ -35,6 +35,7 @@ from ..errors import FivebarError
 from ..tuning import TABLE13_GAINS
 from .defaults import CONTROLLERS
 from .scalar import scalar_law
+from .trajectory import drive_torque, friction_compensation
 
 __all__ = ["CONTROLLERS", "Trace", "stream", "DEFAULT_GAINS", "friction_compensation", "setpoint_chunks",
            "CHUNK_SAMPLES"]
@@ -72,19 +73,9 @@ class Trace:
     path: Path | None = None
 
 
-def friction_compensation(params, qd_ref, rate_band=2e-3):
-    """Joint-side friction feedforward (n, 2) N m: viscous b q_r' + Coulomb tau_c tanh(q_r' / band).
-
-    (Raising the Coulomb level to the breakaway torque near rest was tried and measured
-    worse: the joint, once free, overshoots.)
-    """
-    qd_ref = np.asarray(qd_ref, float)
-    return np.asarray(params.viscous) * qd_ref + np.asarray(params.coulomb) * np.tanh(qd_ref / rate_band)
-
-
 def _feedforward_motor(robot, q, qd, qdd):
-    """Motor torque feedforward (m, 2) N m along set-points (m, 2) (model + friction), in batch."""
-    from .trajectory import drive_torque
+    """Motor torque feedforward (m, 2) N m along set-points (m, 2) (model + friction), in batch:
+    the registry's "pid+ff" input ff = [(M + N^2 J_m) q_r'' + C q_r' + G + friction] / N."""
     P = robot.parameters
     tau = drive_torque(robot, q, qd, qdd, friction=False) + friction_compensation(P, qd)
     return tau / P.gear_ratio

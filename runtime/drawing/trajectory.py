@@ -31,7 +31,7 @@ from .defaults import DEFAULT_ACCEL, DEFAULT_SPEED
 from .dxf import DrawingError
 from .fit import DEFAULT_CONDITIONING, conditioning
 
-__all__ = ["Limits", "Plan", "StreamedPlan", "tool_path", "time_parametrise", "joint_setpoints", "drive_torque", "drive_check",
+__all__ = ["Limits", "Plan", "StreamedPlan", "tool_path", "time_parametrise", "joint_setpoints", "drive_torque", "friction_compensation", "drive_check",
            "plan"]
 
 
@@ -340,18 +340,28 @@ def joint_setpoints(robot, xy, dt, q_start=None, smooth=5):
     return q, qd, qdd, qt
 
 
+def friction_compensation(params, qd_ref, rate_band=2e-3):
+    """Joint-side friction feedforward (n, 2) N m: viscous b q_r' + Coulomb tau_c tanh(q_r' / band).
+
+    (Raising the Coulomb level to the breakaway torque near rest was tried and measured
+    worse: the joint, once free, overshoots.)
+    """
+    qd_ref = np.asarray(qd_ref, float)
+    return np.asarray(params.viscous) * qd_ref + np.asarray(params.coulomb) * np.tanh(qd_ref / rate_band)
+
+
 def drive_torque(robot, q, qd, qdd, friction=True, rate_band=1e-2):
     """Joint torque (n, 2) N m the model needs for q, qd, qdd (see the module docstring).
 
-    Friction (viscous and Coulomb, from the description) is included with ``friction``;
-    sign(q') is smoothed as tanh(q' / rate_band).
+    Friction (viscous and Coulomb, from the description: :func:`friction_compensation`) is
+    included with ``friction``; sign(q') is smoothed as tanh(q' / rate_band).
     """
     P = robot.parameters
     M, bias = robot.reduced_terms(q, qd)
     M = M + (P.gear_ratio**2 * P.rotor_inertia) * np.eye(2)
     tau = np.einsum("...ij,...j->...i", M, qdd) + bias
     if friction:
-        tau = tau + np.asarray(P.viscous) * qd + np.asarray(P.coulomb) * np.tanh(qd / rate_band)
+        tau = tau + friction_compensation(P, qd, rate_band)
     return tau
 
 
