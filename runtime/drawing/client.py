@@ -31,7 +31,7 @@ import numpy as np
 from fivebar.generated import controllers as registry
 from fivebar.generated import laws
 
-from ..errors import FivebarError
+from ..errors import FivebarError, StaleGeneratedCodeError
 from ..tuning import TABLE13_GAINS
 from .defaults import CONTROLLERS
 from .scalar import scalar_law
@@ -277,6 +277,14 @@ _PID_FF = registry.CONTROLLERS["pid+ff"]
 _pid_ff = scalar_law(_PID_FF["law"])
 #: Where each of the law's outputs is in the tuple it returns.
 _AT = {name: i for i, name in enumerate(_PID_FF["outputs"])}
+#: The order in which the loop passes the law's inputs (positionally: keywords cost ~2 us a
+#: sample), checked against the generated registry's when this module loads.
+_INPUT_ORDER = ("alpha", "d0", "d1", "dt", "e0", "e1", "e_prev0", "e_prev1", "ff0", "ff1", "integral0", "integral1",
+                "kd0", "kd1", "ki0", "ki1", "kp0", "kp1", "limit")
+if tuple(_PID_FF["inputs"]) != _INPUT_ORDER:
+    raise StaleGeneratedCodeError(f"generated/controllers.py's \"pid+ff\" takes its inputs in the order "
+                                  f"{_PID_FF['inputs']}, the drawing client passes {_INPUT_ORDER}: update "
+                                  "runtime/drawing/client.py's _INPUT_ORDER and its call")
 
 
 def _pid_start(e):
@@ -325,8 +333,8 @@ def _pid_loop(robot, card, task, channels, counts, volts, k, k0, q_r, ff, qdd_r,
             e0, e1 = r0[j] - q0, r1[j] - q1
             # The registry's "pid+ff" (eq 6.7, the law of control.PID and of the C loop): the
             # feed-forward inside the saturation test, conditional integration per joint.
-            out = pid(e0=e0, e1=e1, e_prev0=ep0, e_prev1=ep1, integral0=i0, integral1=i1, d0=d0, d1=d1, ff0=f0[j],
-                      ff1=f1[j], kp0=kp0, kp1=kp1, ki0=ki0, ki1=ki1, kd0=kd0, kd1=kd1, dt=dt, alpha=alpha_d, limit=limit)
+            out = pid(alpha_d, d0, d1, dt, e0, e1, ep0, ep1, f0[j], f1[j], i0, i1, kd0, kd1, ki0, ki1, kp0, kp1,
+                      limit)  # in _INPUT_ORDER
             i0, i1, d0, d1 = out[at_i0], out[at_i1], out[at_d0], out[at_d1]
             v0, v1 = out[at_u0] * ktt, out[at_u1] * ktt
             v0 = vmax if v0 > vmax else -vmax if v0 < -vmax else v0      # the DAC's range
