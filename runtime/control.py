@@ -9,7 +9,7 @@
   reduced model (the thesis's "future work").
 - :class:`Registered`: any controller of the registry (derive/controllers.py, described in
   generated/controllers.py) by name -- the fast controllers: run_on_rig runs each of them in
-  the generated C loop. ``REGISTERED`` lists the names.
+  the generated C loop. :data:`REGISTERED` lists the names.
 - :func:`joint_setpoint`: Cartesian set-points through the inverse kinematics (fig. 34).
 
 All are batched: gains and set-points broadcast against a leading batch shape.
@@ -30,7 +30,15 @@ from .robot import Robot
 
 __all__ = ["PID", "ModelBased", "Registered", "REGISTERED", "registered_name", "joint_setpoint", "DERIVATIVE_CUTOFF"]
 
-#: The names of the registered (fast) controllers (generated/controllers.py).
+#: Registered's keyword for each per-sample input of the registry's vocabulary
+#: (generated/controllers.py SAMPLED): "ff" is given as ``feedforward=``.
+SAMPLED_KEYWORDS = {"ff": "feedforward"}
+
+#: The names of the registered (fast) controllers, a tuple of str in the order of their codes
+#: (generated/controllers.py, printed from derive/controllers.py, where a new one is one
+#: entry; each entry's doc, gains, state, needs and side are in
+#: ``fivebar.generated.controllers.CONTROLLERS[name]``). ``Registered(name, dt, ...)`` builds
+#: one; run_on_rig runs it in the generated C loop (scalar, or across lanes when model-free).
 REGISTERED = tuple(registry.CONTROLLERS)
 
 #: Cut-off (Hz) of the PID's derivative filter when neither the caller nor the description
@@ -199,20 +207,41 @@ class Registered:
         measured pose; its description gives the drive constants not given.
     gear_ratio, torque_to_voltage, v_limit, derivative_cutoff, rotor_inertia_reflected :
         As for :class:`PID` and :class:`ModelBased`; a rig's description gives the ones not
-        given (run_on_rig binds them).
+        given (run_on_rig binds them). Units: 1, V/(N m), V, Hz, kg m^2 (joint side, (..., 2)).
+    feedforward : array (n, ..., 2), N m
+        The per-sample feed-forward of a controller whose law reads one (``"pid+ff"``: a motor
+        torque; generated/controllers.py lists it under "sampled"), required there and refused
+        elsewhere: row min(k, n - 1) at the k-th sample since :meth:`reset` (a constant one is
+        one row), each row broadcasting against the set-points' (..., 2).
     **gains : array (..., 2)
-        The controller's gains by name (generated/controllers.py lists each one's), >= 0.
+        The controller's gains by name (generated/controllers.py lists each one's), >= 0; the
+        PIDs' on the motor side as :class:`PID`'s (N m/rad, N m/(rad s), N m s/rad), the
+        model-based ones' as :class:`ModelBased`'s.
 
     The law is the generated one (generated/laws.py, the C loop's); the output, a motor torque
     or a joint torque (the entry's side), becomes volts through the gearbox and the
     torque-to-voltage constant, saturated at +-v_limit.
+
+    Example: ``Registered("pid", dt=1e-3, kp=[1.7, 2.3], ki=[0.1, 0.1], kd=[0.1, 0.1])`` is
+    :class:`PID` with Table 13's gains, and ``run_on_rig(rig, ctrl, setpoint, 1.0)`` runs it in
+    C. A controller of one's own (any object with ``volts(setpoint, q[, qd])``) runs on the
+    NumPy loop instead.
     """
 
     def __init__(self, name: str, dt: float, robot=None, gear_ratio: float | None = None,
                  torque_to_voltage: float | None = None, v_limit: float | None = None,
-                 derivative_cutoff: float | None | str = FROM_DESCRIPTION, rotor_inertia_reflected=0.0, **gains):
+                 derivative_cutoff: float | None | str = FROM_DESCRIPTION, rotor_inertia_reflected=0.0,
+                 feedforward=None, **gains):
         validation.choice(name, "name", REGISTERED)
         spec = registry.CONTROLLERS[name]
+        given = {"ff": feedforward}
+        for x, key in SAMPLED_KEYWORDS.items():
+            if x in spec["sampled"] and given[x] is None:
+                raise ArgumentError(key, f"the controller {name!r} reads a per-sample input ({registry.SAMPLED[x]}): "
+                                         f"give {key}= (n, ..., 2), one row per sample (one row: constant)")
+            if x not in spec["sampled"] and given[x] is not None:
+                raise ArgumentError(key, f"the controller {name!r} takes no {key} (those that do: "
+                                    f"{', '.join(n for n, c in registry.CONTROLLERS.items() if x in c['sampled'])})")
         if set(gains) != set(spec["gains"]):
             raise ArgumentError("gains", f"the controller {name!r} takes the gains {', '.join(spec['gains'])}, "
                                 f"got {', '.join(sorted(gains)) or 'none'}")
@@ -229,6 +258,19 @@ class Registered:
         for g, v in self.gains.items():  # also as attributes, as PID's (run_on_rig checks their shapes)
             setattr(self, g, v)
         self.reflected = np.asarray(rotor_inertia_reflected, float)
+        #: The per-sample inputs (vocabulary name -> (n, ..., 2) array), e.g. {"ff": feedforward}.
+        self.sampled = {}
+        for x, value in given.items():
+            if value is None:
+                continue
+            key = SAMPLED_KEYWORDS[x]
+            arr = validation.real_array(value, key, f"{registry.SAMPLED[x]}, (n, ..., 2)", 2)
+            if arr.ndim < 2 or arr.shape[0] < 1:
+                raise ArgumentError(key, f"{key} must have shape (n, ..., 2) with n >= 1 rows, one per sample (a "
+                                         f"constant one: one row), got shape {arr.shape}")
+            self.sampled[x] = arr
+        self.feedforward = self.sampled.get("ff")
+        self._rows, self._sample = {}, 0
         self._given = {"ktt": torque_to_voltage is not None, "v_limit": v_limit is not None, "cutoff": cutoff_given,
                        "N": gear_ratio is not None}
         P = robot.parameters if robot is not None else None
@@ -248,6 +290,18 @@ class Registered:
 
     def reset(self):
         self.state = None
+        self._sample = 0
+
+    def sampled_rows(self, shape: tuple) -> dict:
+        """The per-sample inputs for set-points of ``shape`` (batch + (2,)): name -> (n, *shape).
+
+        Raises ShapeError when a row does not broadcast to ``shape``."""
+        out = {}
+        for x, arr in self.sampled.items():
+            validation.agree(tuple(shape), f"the set-points' shape {tuple(shape)} (the rig's batch + (2,))",
+                             **{f"{SAMPLED_KEYWORDS[x]} row": arr.shape[1:]})
+            out[x] = np.broadcast_to(arr, (arr.shape[0],) + tuple(shape))
+        return out
 
     def bind(self, parameters) -> None:
         """Take the drive constants not given from a robot description (run_on_rig does this)."""
@@ -268,9 +322,13 @@ class Registered:
         spec = self.spec
         if self.state is None:
             self.state = {s: (e.copy() if init == "error" else np.zeros_like(e)) for s, init in spec["state"]}
+            self._rows = self.sampled_rows(e.shape)
         vals = {"dt": self.dt, "alpha": self.alpha, "limit": self.v_limit / self.ktt, "N": self.N}
         per_joint = {"e": e, "rate": qd, "reflected": np.broadcast_to(self.reflected, e.shape), **self.state,
                      **{g: np.broadcast_to(v, e.shape) for g, v in self.gains.items()}}
+        for x, rows in self._rows.items():  # the per-sample inputs of this sample: row min(k, n - 1)
+            per_joint[x] = rows[min(self._sample, len(rows) - 1)]
+        self._sample += 1
         if spec["needs"] == "gravity":
             per_joint["G"] = self.robot.reduced_gravity(q)
         elif spec["needs"] == "terms":
@@ -301,6 +359,11 @@ def registered_name(controller) -> str | None:
     if type(controller) is Registered:
         return controller.name
     return None
+
+
+def sampled_rows(controller, shape: tuple) -> dict:
+    """The per-sample inputs of a registered controller (name -> (n, *shape)); {} for the others."""
+    return controller.sampled_rows(shape) if type(controller) is Registered else {}
 
 
 def registered_gains(controller) -> dict:
