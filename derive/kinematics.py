@@ -124,7 +124,8 @@ def closure_point_stages(with_singularity: bool = False) -> list[Stage]:
     The elbows E_i = (a_i1 + a_i2 cos psi_i1, a_i2 sin psi_i1); the closure point P is at
     distance a13 from E1 and a23 from E2. With e = E2 - E1, d^2 = |e|^2,
     P = E1 + f e + assembly * h rot90(e), f = (a13^2 - a23^2 + d^2) / (2 d^2),
-    h^2 = a13^2 / d^2 - f^2 (no real P when h^2 < 0: the loop cannot close).
+    h^2 = a13^2 / d^2 - f^2 (no real P when h^2 < 0: the loop cannot close), computed as
+    h = sqrt(4 a13^2 d^2 - (a13^2 - a23^2 + d^2)^2) / (2 d^2).
     psi_i2 is the angle from link i2 to link i3: atan2(cross, dot), in (-pi, pi].
 
     With ``with_singularity`` the stages end with the singularity measure
@@ -142,13 +143,23 @@ def closure_point_stages(with_singularity: bool = False) -> list[Stage]:
     ex, ey = S("ex"), S("ey")
     st.append(Stage(S("d2"), ex**2 + ey**2, Guard(sp.Gt(S("d2"), 0), "no_closure")))
     d2 = S("d2")
-    st.append(Stage(S("f"), (a13**2 - a23**2 + d2) / (2 * d2)))
+    # f = g / (2 d^2) and h = sqrt(disc) / (2 d^2) with g = a13^2 - a23^2 + d^2 and
+    # disc = 4 a13^2 d^2 - g^2 (= 4 d^4 h^2): the reciprocal and the square root both start
+    # from d^2 and run side by side, instead of the square root waiting for the division.
+    st.append(Stage(S("g"), a13**2 - a23**2 + d2))
+    g = S("g")
+    st.append(Stage(S("disc"), 4 * a13**2 * d2 - g**2, Guard(sp.Ge(S("disc"), 0), "no_closure")))
+    st.append(Stage(S("inv2d2"), 1 / (2 * d2)))
+    inv2d2 = S("inv2d2")
+    st.append(Stage(S("f"), g * inv2d2))
     f = S("f")
-    st.append(Stage(S("h2"), a13**2 / d2 - f**2, Guard(sp.Ge(S("h2"), 0), "no_closure")))
-    h = S("h")
-    st.append(Stage(h, sp.sqrt(S("h2"))))
+    # The signed height assembly * h, the assembly mode folded into the reciprocal (off the
+    # square root's path).
+    st.append(Stage(S("side"), assembly * inv2d2))
+    hs = S("hs")
+    st.append(Stage(hs, sp.sqrt(S("disc")) * S("side")))
     # P - E1 and P - E2 (the distal links as vectors).
-    st += [Stage(S("r13x"), f * ex - assembly * h * ey), Stage(S("r13y"), f * ey + assembly * h * ex)]
+    st += [Stage(S("r13x"), f * ex - hs * ey), Stage(S("r13y"), f * ey + hs * ex)]
     r13x, r13y = S("r13x"), S("r13y")
     st += [Stage(S("r23x"), r13x - ex), Stage(S("r23y"), r13y - ey)]
     r23x, r23y = S("r23x"), S("r23y")

@@ -192,7 +192,11 @@ def test_backends_agree(robot, robot_numpy, rng):
         b = rn.inverse_kinematics(pts, full=True, masked=True)
         assert np.array_equal(np.ma.getmaskarray(a), np.ma.getmaskarray(b))
         assert (~np.ma.getmaskarray(a)).sum() > 1000
-        assert np.abs(a - b).max() < 1e-12
+        # Where a chain is nearly straight (|sin psi_i2| small) the inverse kinematics' sqrt
+        # magnifies a last-bit difference of the tool point by 1/|sin psi_i2|: compare there
+        # to that bound (a point at psi12 = -1.1e-5 differs by 2.5e-11).
+        scale = 1.0 / np.maximum(np.minimum(np.abs(np.sin(b[:, 2])), np.abs(np.sin(b[:, 3]))), 1e-6)
+        assert (np.abs(a - b).max(axis=-1) / np.maximum(scale, 1.0)).max() < 1e-12
 
 
 # --- the thesis variant (Appendix A's kinetic energy) --------------------------------------
