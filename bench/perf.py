@@ -169,27 +169,47 @@ def rig_threads() -> dict:
 
 def single_run() -> dict:
     """Real-time factor of ONE thesis loop (3 s, PID 1 kHz, RK4 0.1 ms on the emulated rig) with
-    friction and without (the latency-bound case: one state, no lanes to fill), best of 5."""
+    friction and without, and of ideal_pid over 3 s at 0.1 ms (the latency-bound case: one
+    state, no lanes to fill), best of 9 each, interleaved. Beside the wall clock, the same
+    from the thread's CPU time (what the run cost, without the time a loaded VM gave to other
+    sessions). The scalar loops take an RK4 stage's sin and cos by rotation from its step's
+    start (templates/loop.c.j2, sincos_step): how far the single rig run then is from the same
+    run inside a batch (the lanes evaluate sin and cos at every stage)."""
     from fivebar.runtime.control import PID
-    from fivebar.runtime.experiment import run_on_rig
+    from fivebar.runtime.experiment import ideal_pid, run_on_rig
     from fivebar.runtime.rig import Rig
     from fivebar.runtime.tuning import TABLE13_GAINS
     robot = Robot.default(backend="c")
     res = {"duration_s": 3.0, "substep_ms": 0.1, "load_before": _load()}
+    gains = [np.asarray(g, float) for g in TABLE13_GAINS]
+    kws = {"friction": {}, "frictionless": {"coulomb": 0.0, "stiction": 0.0}}
     runs = {}
-    for label, kw in (("friction", {}), ("frictionless", {"coulomb": 0.0, "stiction": 0.0})):
+    for label, kw in kws.items():
         def run(kw=kw):
-            run_on_rig(Rig(robot, substeps=10, **kw), PID(*(np.asarray(g, float) for g in TABLE13_GAINS), dt=1e-3),
-                       np.radians([120.0, 60.0]), 3.0)
+            return run_on_rig(Rig(robot, substeps=10, **kw), PID(*gains, dt=1e-3), np.radians([120.0, 60.0]), 3.0)
         runs[label] = run
-    times = {label: [] for label in runs}
-    for _ in range(3):  # interleaved, so both see the same load
+    q0, sp = np.asarray(robot.parameters.calibration_pose), np.radians([133.4, 41.7])
+    runs["ideal_pid"] = lambda: ideal_pid(robot, q0, sp, TABLE13_GAINS, 3.0)
+    wall = {label: [] for label in runs}
+    cpu = {label: [] for label in runs}
+    for _ in range(3):  # interleaved, so all see the same load
         for label, run in runs.items():
-            times[label].append(_best_of(run, 3))
+            for _ in range(3):
+                t, c = time.perf_counter(), time.thread_time()
+                run()
+                cpu[label].append(time.thread_time() - c)
+                wall[label].append(time.perf_counter() - t)
     for label in runs:
-        res[f"{label}_real_time_factor"] = round(3.0 / min(times[label]), 1)
+        res[f"{label}_real_time_factor"] = round(3.0 / min(wall[label]), 1)
+        res[f"{label}_cpu_real_time_factor"] = round(3.0 / min(cpu[label]), 1)
     res["load_after"] = _load()
-    res["targets_real_time_factor"] = {"friction": 1000, "frictionless": 300}
+    for label, kw in kws.items():
+        one = runs[label]()
+        lanes = run_on_rig(Rig(robot, batch=(8,), substeps=10, **kw), PID(*(np.tile(g, (8, 1)) for g in gains), dt=1e-3),
+                           np.tile(np.radians([120.0, 60.0]), (8, 1)), 3.0)
+        res[f"{label}_single_vs_batch_max_abs_dq_rad"] = float(f"{np.abs(one.q - lanes.q[:, 0]).max():.3g}")
+        res[f"{label}_single_vs_batch_max_abs_dqd_rad_s"] = float(f"{np.abs(one.qd - lanes.qd[:, 0]).max():.3g}")
+    res["targets_real_time_factor"] = {"friction": 1000, "frictionless": 300, "ideal_pid": 270}
     res["targets_met"] = {k: res[f"{k}_real_time_factor"] >= v for k, v in res["targets_real_time_factor"].items()}
     res["ok"] = all(res["targets_met"].values())
     return res

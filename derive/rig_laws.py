@@ -45,11 +45,19 @@ def _v(name):
 
 @dataclass(frozen=True)
 class Model:
-    """out, status = reduced_terms(q, qd, p, assembly, stop_margin) inside a block."""
+    """out, status = reduced_terms(q, qd, p, assembly, stop_margin) inside a block.
+
+    ``anchor`` and ``step`` (optional): q = anchor + step, the anchor a pair of state angles
+    and the step short (an RK4 stage's offset from the substep's start). The scalar C print
+    then takes the sines and cosines of q by rotation from those of the anchor (computed
+    once per block), off the latency-bound path of a single run; the lanes and NumPy
+    evaluate them at q (the same numbers to an ulp or two)."""
     q: tuple
     qd: tuple
     out: tuple      # 6 symbols
     status: object  # symbol
+    anchor: tuple = ()
+    step: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -60,11 +68,12 @@ class Block:
     writes: tuple   # ((state name, expr), ...) after the ops
 
 
-def _accel(ops, q, qd, stuck, tag):
-    """The model at (q, qd) and the rig's accelerations there (appends to ops)."""
+def _accel(ops, q, qd, stuck, tag, anchor=(), step=()):
+    """The model at (q, qd) (= anchor + step when given) and the rig's accelerations there
+    (appends to ops)."""
     out = tuple(_v(f"o{i}_{tag}") for i in range(6))
     st = _v(f"st_{tag}")
-    ops.append(Model(tuple(q), tuple(qd), out, st))
+    ops.append(Model(tuple(q), tuple(qd), out, st, tuple(anchor), tuple(step)))
     args = {f"o{i}": out[i] for i in range(6)}
     args.update(st=st, v0=qd[0], v1=qd[1], stuck0=stuck[0], stuck1=stuck[1])
     args.update({n: _v(n) for n in ("volts0", "volts1", "thesis", "N", "ktt", "amp_gain", "amp_limit", "kt", "R",
@@ -109,16 +118,18 @@ def _blocks() -> tuple:
     x, w = q, v
     for k, node in enumerate(RK4_NODES):  # the stage order, written once (derive/laws.py)
         cq = cv = node * h
+        step = (sp.Integer(0), sp.Integer(0))
         if k:
             # Stage k+1 from stage k's slope: x = q + c w_k, w = v + c a_k (zero-order hold: the volts).
             x = tuple(_v(f"x{j}_s{k + 1}") for j in (0, 1))
             w_new = tuple(_v(f"w{j}_s{k + 1}") for j in (0, 1))
+            step = tuple(cq * w[j] for j in (0, 1))
             for j in (0, 1):
-                ops.append((x[j], q[j] + cq * w[j]))
+                ops.append((x[j], q[j] + step[j]))
                 ops.append((w_new[j], v[j] + cv * acc[-1][j]))
             w = w_new
         points.append(w)
-        res = _accel(ops, x, w, stuck, f"s{k + 1}")
+        res = _accel(ops, x, w, stuck, f"s{k + 1}", anchor=q, step=step)
         acc.append((res["a0"], res["a1"]))
         oks.append(res["ok"])
     new = {}
@@ -151,7 +162,7 @@ def _free(expr) -> set:
 
 def _uses(op) -> set:
     if isinstance(op, Model):
-        return set().union(*(_free(e) for e in op.q + op.qd))
+        return set().union(*(_free(e) for e in op.q + op.qd + op.anchor + op.step))
     return _free(op[1])
 
 
@@ -178,12 +189,34 @@ def _prune(block: Block) -> Block:
     return Block(block.name, block.doc, tuple(reversed(kept)), block.writes)
 
 
-def _model_lines(cp, op: Model, prefix: str, need: set) -> list:
+def _anchor_lines(anchor: tuple, prefix: str) -> list:
+    """The sines and cosines of a block's anchor angles (sc = [cos, sin, cos, sin])."""
+    name = _anchor_name(anchor)
+    return [f"double {name}[4];"] + [f"{prefix}_sincos({a.name}, &{name}[{2 * j + 1}], &{name}[{2 * j}]);"
+                                     for j, a in enumerate(anchor)]
+
+
+def _anchor_name(anchor: tuple) -> str:
+    return "sc_" + "_".join(a.name for a in anchor)
+
+
+def _model_lines(cp, op: Model, prefix: str, need: set, rotate: bool = False) -> list:
     tag = op.status.name
     lines = [f"double qq_{tag}[2], vv_{tag}[2], out_{tag}[6];"]
     lines += [f"qq_{tag}[{j}] = {cp.doprint(op.q[j])};" for j in (0, 1)]
     lines += [f"vv_{tag}[{j}] = {cp.doprint(op.qd[j])};" for j in (0, 1)]
     call = f"{prefix}_reduced_terms_lane(qq_{tag}, vv_{tag}, c->p, c->assembly, c->stop_margin, out_{tag})"
+    if rotate and op.anchor:
+        base = _anchor_name(op.anchor)
+        if all(sp.sympify(d) == 0 for d in op.step):
+            trig = base
+        else:
+            trig = f"sc_{tag}"
+            lines.append(f"double {trig}[4];")
+            lines += [f"{prefix}_sincos_step({base}[{2 * j + 1}], {base}[{2 * j}], {cp.doprint(op.step[j])}, "
+                      f"qq_{tag}[{j}], &{trig}[{2 * j + 1}], &{trig}[{2 * j}]);" for j in (0, 1)]
+        call = (f"{prefix}_reduced_terms_trig_lane(qq_{tag}, {trig}, vv_{tag}, c->p, c->assembly, c->stop_margin, "
+                f"out_{tag})")
     lines.append(f"const double {tag} = {call};" if tag in need else f"(void){call};")
     lines += [f"const double {o.name} = out_{tag}[{i}];" for i, o in enumerate(op.out) if o.name in need]
     return lines
@@ -201,9 +234,13 @@ def _scalar_c(block: Block, prefix: str) -> list:
     for n in CONFIG:
         if n in used:
             lines.append(f"const double {n} = c->{n};")
+    anchors = []
     for op in block.ops:
         if isinstance(op, Model):
-            lines += _model_lines(cp, op, prefix, used)
+            if op.anchor and op.anchor not in anchors:
+                anchors.append(op.anchor)
+                lines += _anchor_lines(op.anchor, prefix)
+            lines += _model_lines(cp, op, prefix, used, rotate=True)
         else:
             lines.append(f"const double {op[0].name} = {cp.doprint(op[1])};")
     lines += [f"s[{prefix.upper()}_RS_{n}] = {cp.doprint(e)};" for n, e in block.writes]
