@@ -98,6 +98,16 @@ def _module(variant: str):
     return specs, constants
 
 
+def _singularity_measure(gamma: sp.Matrix) -> sp.Matrix:
+    """[s, ds/dpsi11, ds/dpsi21] with s = sin(theta), theta = (psi21 + psi22) - (psi11 + psi12)
+    the angle from link 13 to link 23: ds/dq = cos(theta) dtheta/dq, the passive rates from
+    gamma (eq 5.61: q~' = gamma q', rows psi12 and psi22), cos(theta) = u13 . u23."""
+    S = lambda n: sp.Symbol(n, real=True)  # noqa: E731
+    a23 = sp.Symbol("a23", real=True)
+    cos_theta = (S("r13x") * S("r23x") + S("r13y") * S("r23y")) / (a13 * a23)
+    return _col(S("sing"), cos_theta * (gamma[3, 0] - 1 - gamma[2, 0]), cos_theta * (1 + gamma[3, 1] - gamma[2, 1]))
+
+
 def _plain_functions(variant: str) -> list[FunctionSpec]:
     """The functions in the physical parameters, before hoisting."""
     red = reduced_model(variant)
@@ -147,6 +157,10 @@ def _plain_functions(variant: str) -> list[FunctionSpec]:
                      "6: M row-major (kg*m^2), then C q' + G (N*m)"),
         FunctionSpec("forward_dynamics", "Forward dynamics q'' = M^-1 (tau - C q' - G) (eq 5.72).",
                      [Q, QD, TAU, P], [ASSEMBLY, TOL], reduced, red.forward_dynamics, "2, rad/s^2"),
+        FunctionSpec("singularity_measure", "The singularity measure s = sin(angle from link 13 to link 23) and its "
+                     "gradient ds/dq (the rig's stop is |s| >= its margin).",
+                     [Q, P], [ASSEMBLY, TOL], reduced, _singularity_measure(red.gamma),
+                     "3: s, then ds/dpsi11, ds/dpsi21 (1/rad)"),
     ]
     return fns
 

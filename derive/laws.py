@@ -292,48 +292,209 @@ def _rig_stick() -> Law:
         outputs=((stuck0, "1: joint 11 stuck"), (stuck1, "joint 21"), (w0, "rate after sticking (rad/s)"), (w1, "")))
 
 
+def _range_steps(qa, va, m, stuck, has, lo, hi, tag):
+    """The joint ranges as stops, per joint: a joint beyond its range is clipped to it, at rest.
+    The other joint (free, not stuck, in its range) takes what the stop's reaction gives it in
+    the mass metric: the projection along M^-1 e_j, q_i += (m_ij / m_ii) (q_j - clip), and the
+    same for the rates (inelastic; it leaves the other joint the dynamics of its own row, as if
+    the stopped joint were held, instead of the pull of the coupling through M^-1).
+    Returns (steps, (p0, p1), (w0, w1), (out0, out1))."""
+    m00, m01, m10, m11 = m
+    out = _s(f"out0{tag} out1{tag}")
+    c = _s(f"c0{tag} c1{tag}")
+    x = _s(f"x0{tag} x1{tag}")
+    y = _s(f"y0{tag} y1{tag}")
+    p = _s(f"p0{tag} p1{tag}")
+    w = _s(f"w0{tag} w1{tag}")
+    k = _s(f"k01{tag} k10{tag}")
+    steps = []
+    for j in (0, 1):
+        steps += [(out[j], _flag(sp.And(_on(has), sp.Or(qa[j] < lo[j], qa[j] > hi[j])))),
+                  (c[j], sp.Piecewise((lo[j], sp.And(_on(has), qa[j] < lo[j])), (hi[j], sp.And(_on(has), qa[j] > hi[j])),
+                                      (qa[j], True)))]
+    # k01: what joint 0 takes of joint 1's stop, m01 / m00 (0 where joint 0 cannot take it).
+    for (i, j, mij, mii) in ((0, 1, m01, m00), (1, 0, m10, m11)):
+        steps.append((k[i], sp.Piecewise((mij / mii, sp.And(_on(out[j]), ~_on(out[i]), ~_on(stuck[i]),
+                                                          mii > 0, finite(mij))), (0.0, True))))
+    for (i, j) in ((0, 1), (1, 0)):
+        # The transfer may itself leave the range: then a plain clip, at rest.
+        steps += [(x[i], sp.Piecewise((c[i], _on(out[i])), (qa[i] + k[i] * (qa[j] - c[j]), True))),
+                  (y[i], _flag(sp.Or(_on(out[i]), sp.And(_on(has), sp.Or(x[i] < lo[i], x[i] > hi[i]))))),
+                  (p[i], sp.Piecewise((lo[i], sp.And(_on(has), x[i] < lo[i])), (hi[i], sp.And(_on(has), x[i] > hi[i])),
+                                      (x[i], True))),
+                  (w[i], sp.Piecewise((0.0, _on(y[i])), (va[i] + k[i] * va[j], True)))]
+    return tuple(steps), p, w, out
+
+
+def _crossed(w, v):
+    """1 where the rate changed sign over the substep (from v, nonzero, to w)."""
+    return _flag(sp.And(sp.Ne(sp.sign(w), sp.sign(v)), sp.Ne(v, 0)))
+
+
+#: The stop's clearance: a contact leaves the mechanism at g = margin (1 + STOP_CLEARANCE),
+#: just clear of the stop, so that the next substep's model (evaluated at the margin) holds.
+STOP_CLEARANCE = sp.Float(1e-4)
+
+
 def _rig_stop() -> Law:
     q0, q1, v0, v1, qn0, qn1, vn0, vn1 = _s("q0 q1 v0 v1 qn0 qn1 vn0 vn1")
     ok1, ok2, ok3, ok4, qs0, qs1, hits = _s("ok1 ok2 ok3 ok4 qs0 qs1 hits")
     has, lo0, hi0, lo1, hi1 = _s("has_limits lo0 hi0 lo1 hi1")
-    ok, ps0, ps1, hits1, qa0, qa1, va0, va1 = _s("ok ps0 ps1 hits1 qa0 qa1 va0 va1")
-    out0, out1, p0, p1, w0, w1, hits2, c0, c1 = _s("out0 out1 p0 p1 w0 w1 hits2 crossed0 crossed1")
-
-    def clip(x, lo, hi):
-        return sp.Piecewise((lo, sp.And(_on(has), x < lo)), (hi, sp.And(_on(has), x > hi)), (x, True))
-
+    ok, contact, ps0, ps1, hits1, qa0, qa1, va0, va1 = _s("ok contact ps0 ps1 hits1 qa0 qa1 va0 va1")
+    hits2, c0, c1 = _s("hits2 crossed0 crossed1")
+    o, refl0, refl1, stuck0, stuck1 = _s("o0 o1 o2 o3"), *_s("refl0 refl1 stuck0 stuck1")
+    m = (o[0] + refl0, o[1], o[2], o[3] + refl1)
+    r0, (p0, p1), (w0, w1), (out0, out1) = _range_steps((qa0, qa1), (va0, va1), m, (stuck0, stuck1), has,
+                                                         (lo0, lo1), (hi0, hi1), "")
+    r1 = ()
     return Law(
-        "rig_stop", "The mechanical stops after an RK4 substep: the singularity stop (a step that met it goes back "
-        "to where the last accepted step started, at rest) and the joint ranges (clipped, at rest); and which rate "
-        "crossed zero.",
+        "rig_stop", "The stops after an RK4 substep: a substep that met the singularity stop (some stage inside "
+        "the margin, or not finite) stays at its start and is handed to the contact (rig_impact, rig_slide, "
+        "rig_settle); the joint ranges (clipped, at rest); and which rate crossed zero.",
         inputs=((q0, "angles at the substep's start (rad)"), (q1, ""), (v0, "rates at its start (rad/s)"), (v1, ""),
                 (qn0, "the RK4 update (rad)"), (qn1, ""), (vn0, "(rad/s)"), (vn1, ""),
                 (ok1, "1: the model was evaluated at RK4 stage 1"), (ok2, "stage 2"), (ok3, "stage 3"), (ok4, "stage 4"),
-                (qs0, "the last accepted pose (rad)"), (qs1, ""), (hits, "stop events so far"),
+                (qs0, "the last pose known clear of the stop (rad)"), (qs1, ""), (hits, "stop events so far"),
                 (has, "1: the joint ranges are stops"), (lo0, "range of joint 11 (rad)"), (hi0, ""),
-                (lo1, "range of joint 21 (rad)"), (hi1, "")),
+                (lo1, "range of joint 21 (rad)"), (hi1, ""),
+                (o[0], "the model's M at the start (RK4 stage 1, row-major, kg m^2)"), (o[1], ""), (o[2], ""), (o[3], ""),
+                (refl0, "reflected rotor inertia (kg m^2)"), (refl1, ""), (stuck0, "1: joint 11 stuck"),
+                (stuck1, "joint 21")),
         steps=((ok, _flag(sp.And(_on(ok1), _on(ok2), _on(ok3), _on(ok4), finite(qn0, qn1, vn0, vn1)))),
-               (ps0, sp.Piecewise((q0, _on(ok)), (qs0, True))), (ps1, sp.Piecewise((q1, _on(ok)), (qs1, True))),
+               (contact, 1 - ok),
+               # Stage 1 is the start itself: evaluated there, the start is clear of the stop.
+               (ps0, sp.Piecewise((q0, _on(ok1)), (qs0, True))), (ps1, sp.Piecewise((q1, _on(ok1)), (qs1, True))),
                (hits1, hits + 1 - ok),
-               (qa0, sp.Piecewise((qn0, _on(ok)), (ps0, True))), (qa1, sp.Piecewise((qn1, _on(ok)), (ps1, True))),
-               (va0, sp.Piecewise((vn0, _on(ok)), (0.0, True))), (va1, sp.Piecewise((vn1, _on(ok)), (0.0, True))),
-               (out0, _flag(sp.And(_on(has), sp.Or(qa0 < lo0, qa0 > hi0)))),
-               (out1, _flag(sp.And(_on(has), sp.Or(qa1 < lo1, qa1 > hi1)))),
-               (p0, clip(qa0, lo0, hi0)), (p1, clip(qa1, lo1, hi1)),
-               (w0, sp.Piecewise((0.0, _on(out0)), (va0, True))), (w1, sp.Piecewise((0.0, _on(out1)), (va1, True))),
-               (hits2, hits1 + _flag(sp.Or(_on(out0), _on(out1)))),
-               (c0, _flag(sp.And(sp.Ne(sp.sign(w0), sp.sign(v0)), sp.Ne(v0, 0)))),
-               (c1, _flag(sp.And(sp.Ne(sp.sign(w1), sp.sign(v1)), sp.Ne(v1, 0))))),
+               (qa0, sp.Piecewise((qn0, _on(ok)), (q0, True))), (qa1, sp.Piecewise((qn1, _on(ok)), (q1, True))),
+               (va0, sp.Piecewise((vn0, _on(ok)), (v0, True))), (va1, sp.Piecewise((vn1, _on(ok)), (v1, True))))
+        + r0 + r1
+        + ((hits2, hits1 + _flag(sp.Or(_on(out0), _on(out1)))), (c0, _crossed(w0, v0)), (c1, _crossed(w1, v1))),
         outputs=((p0, "angle after the stops (rad)"), (p1, ""), (w0, "rate after the stops (rad/s)"), (w1, ""),
-                 (ps0, "the last accepted pose (rad)"), (ps1, ""), (hits2, "stop events"),
+                 (ps0, "the last pose known clear of the stop (rad)"), (ps1, ""), (hits2, "stop events"),
+                 (c0, "1: the rate of joint 11 crossed zero"), (c1, "joint 21"),
+                 (contact, "1: the substep met the singularity stop (the contact resolves it)")))
+
+
+def _metric_direction(n0, n1, m00, m01, m10, m11, stuck0, stuck1, tag):
+    """w = M^-1 n on the joints that are free (a stuck joint does not move: its entry 0, the
+    other from its own row), and k = n^T w, the stop's inverse effective mass (1/(kg m^2))."""
+    det, w0, w1, k = _s(f"det{tag} w0{tag} w1{tag} k{tag}")
+    return ((det, m00 * m11 - m01 * m10),
+            (w0, sp.Piecewise((0.0, _on(stuck0)), (n0 / m00, _on(stuck1)), ((m11 * n0 - m01 * n1) / det, True))),
+            (w1, sp.Piecewise((0.0, _on(stuck1)), (n1 / m11, _on(stuck0)), ((m00 * n1 - m10 * n0) / det, True))),
+            (k, n0 * w0 + n1 * w1)), w0, w1, k
+
+
+def _rig_impact() -> Law:
+    """The impact on the stop g(q) = |s(q)| >= margin: inelastic, in the mass metric."""
+    sg, sg0, sg1, gst, o0, o1, o2, o3, st, refl0, refl1 = _s("sg sg0 sg1 gst o0 o1 o2 o3 st refl0 refl1")
+    v0, v1, stuck0, stuck1 = _s("v0 v1 stuck0 stuck1")
+    sgn, g, n0, n1, okm, m00, m11, m01, m10 = _s("sgn g n0 n1 okm mm00 mm11 mm01 mm10")
+    live, kd, vn, lam, vp0, vp1 = _s("live kd vn lam vp0 vp1")
+    dsteps, w0, w1, k = _metric_direction(n0, n1, m00, m01, m10, m11, stuck0, stuck1, "")
+    return Law(
+        "rig_impact", "The impact on the singularity stop g(q) = |s(q)| >= margin: only the rate into the stop is "
+        "removed, in the mass metric, v+ = v - M^-1 n min(n^T v, 0) / (n^T M^-1 n), n = grad g (inelastic: "
+        "the kinetic energy drops by (n^T v)^2 / (2 n^T M^-1 n)).",
+        inputs=((sg, "the singularity measure s at the substep's start"), (sg0, "ds/dpsi11 (1/rad)"), (sg1, "ds/dpsi21"),
+                (gst, "its status (0 ok)"), (o0, "the model's M (row-major, kg m^2) at the start"), (o1, ""), (o2, ""),
+                (o3, ""), (st, "its status (0 ok)"), (refl0, "reflected rotor inertia (kg m^2)"), (refl1, ""),
+                (v0, "rates at the start (rad/s)"), (v1, ""), (stuck0, "1: joint 11 stuck"), (stuck1, "joint 21")),
+        # g = |s|: the mechanism stays on one side of the singularity (the assembly mode's).
+        steps=((sgn, sp.Piecewise((1.0, sg >= 0), (-1.0, True))), (g, sgn * sg), (n0, sgn * sg0), (n1, sgn * sg1),
+               (okm, _flag(sp.And(sp.Eq(gst, 0), sp.Eq(st, 0), finite(sg, sg0, sg1, o0, o1, o2, o3)))),
+               (m00, sp.Piecewise((o0 + refl0, _on(okm)), (1.0, True))), (m01, sp.Piecewise((o1, _on(okm)), (0.0, True))),
+               (m10, sp.Piecewise((o2, _on(okm)), (0.0, True))), (m11, sp.Piecewise((o3 + refl1, _on(okm)), (1.0, True))))
+        + dsteps
+        + ((live, _flag(sp.And(_on(okm), k > 0, finite(w0, w1, k)))), (kd, sp.Piecewise((k, _on(live)), (1.0, True))),
+           (vn, n0 * v0 + n1 * v1),
+           (lam, sp.Piecewise((sp.Min(vn, 0) / kd, _on(live)), (0.0, True))),
+           (vp0, v0 - sp.Piecewise((w0, _on(live)), (0.0, True)) * lam),
+           (vp1, v1 - sp.Piecewise((w1, _on(live)), (0.0, True)) * lam)),
+        outputs=((vp0, "rate after the impact (rad/s)"), (vp1, ""), (live, "1: the contact could be evaluated"),
+                 (sgn, "the side of the singularity (+1 or -1)"), (g, "g = |s| at the start"), (n0, "grad g (1/rad)"),
+                 (n1, ""), (w0, "M^-1 grad g on the free joints (1/(kg m^2 rad))"), (w1, ""),
+                 (kd, "grad g^T M^-1 grad g (1 where not live)"), (m00, "M with the rotor inertia (kg m^2)"),
+                 (m01, ""), (m10, ""), (m11, "")))
+
+
+def _rig_slide() -> Law:
+    a0, a1, aok, live, w0, w1, kd, n0, n1, g = _s("a0 a1 aok live w0 w1 kd n0 n1 g")
+    q0, q1, vp0, vp1, h, margin = _s("q0 q1 vp0 vp1 h stop_margin")
+    on, an, mu, ac0, ac1, u0, u1, x0, x1, target, glin, d, y0, y1 = _s(
+        "on an mu ac0 ac1 u0 u1 x0 x1 target glin d y0 y1")
+    return Law(
+        "rig_slide", "A substep along the stop: the stop's reaction pushes out only, a_c = a - M^-1 n min(n^T a, 0) "
+        "/ (n^T M^-1 n); semi-implicit Euler (v' = v+ + h a_c, q' = q + h v'); then q' back onto the stop along "
+        "M^-1 n where the linearised g falls below margin (1 + STOP_CLEARANCE).",
+        inputs=((a0, "q'' at the start and the rates after the impact (rig_accel, rad/s^2)"), (a1, ""),
+                (aok, "1: rig_accel evaluated"), (live, "rig_impact's flag"), (w0, "rig_impact's M^-1 n"), (w1, ""),
+                (kd, "n^T M^-1 n"), (n0, "grad g (1/rad)"), (n1, ""), (g, "g at the start"),
+                (q0, "angles at the start (rad)"), (q1, ""), (vp0, "rates after the impact (rad/s)"), (vp1, ""),
+                (h, "substep (s)"), (margin, "the stop margin (|s| of the stop)")),
+        steps=((on, _flag(sp.And(_on(live), _on(aok)))),
+               (an, n0 * a0 + n1 * a1),
+               (mu, sp.Piecewise((sp.Min(an, 0) / kd, _on(on)), (0.0, True))),
+               (ac0, a0 - w0 * mu), (ac1, a1 - w1 * mu),
+               (u0, vp0 + h * ac0), (u1, vp1 + h * ac1), (x0, q0 + h * u0), (x1, q1 + h * u1),
+               (target, margin * (1 + STOP_CLEARANCE)),
+               (glin, g + n0 * (x0 - q0) + n1 * (x1 - q1)),
+               (d, sp.Piecewise((sp.Max(target - glin, 0) / kd, _on(on)), (0.0, True))),
+               (y0, x0 + w0 * d), (y1, x1 + w1 * d)),
+        outputs=((y0, "angles after the substep (rad)"), (y1, ""), (u0, "rates (rad/s)"), (u1, ""),
+                 (on, "1: the substep could be evaluated"), (target, "the g it aims at")))
+
+
+def _rig_settle() -> Law:
+    s2, s20, s21, gst, on, sgn, y0, y1, u0, u1, w0, w1, target = _s("s2 s20 s21 gst on sgn y0 y1 u0 u1 w0 w1 target")
+    q0, q1, v0, v1, g, margin, qs0, qs1, hits = _s("q0 q1 v0 v1 g stop_margin qs0 qs1 hits")
+    has, lo0, hi0, lo1, hi1 = _s("has_limits lo0 hi0 lo1 hi1")
+    g2, m0, m1, k2, ok2, k2d, d2, z0, z1, vn2, lam2, f0, f1, fine = _s("g2 m0 m1 k2 ok2 k2d d2 z0 z1 vn2 lam2 f0 f1 fine")
+    qa0, qa1, va0, va1, ps0, ps1, hits2, c0, c1 = _s("qa0 qa1 va0 va1 ps0 ps1 hits2 crossed0 crossed1")
+    mm, stuck0, stuck1 = _s("mm00 mm01 mm10 mm11"), *_s("stuck0 stuck1")
+    r0, (p0, p1), (w0r, w1r), (out0, out1) = _range_steps((qa0, qa1), (va0, va1), mm, (stuck0, stuck1), has,
+                                                           (lo0, lo1), (hi0, hi1), "r")
+    r1 = ()
+    return Law(
+        "rig_settle", "The end of a substep along the stop: g evaluated where rig_slide arrived, a second step back "
+        "onto the stop where it is still below the aim, the rate into the stop removed there (inelastic); where "
+        "anything could not be evaluated, the last pose known clear of the stop, at rest (never a NaN); then "
+        "the joint ranges and which rate crossed zero.",
+        inputs=((s2, "s where rig_slide arrived"), (s20, "ds/dpsi11 there (1/rad)"), (s21, ""), (gst, "its status"),
+                (on, "rig_slide's flag"), (sgn, "the side of the singularity (rig_impact)"),
+                (y0, "rig_slide's angles (rad)"), (y1, ""), (u0, "its rates (rad/s)"), (u1, ""),
+                (w0, "rig_impact's M^-1 n"), (w1, ""), (target, "the g aimed at"),
+                (q0, "angles at the substep's start (rad)"), (q1, ""), (v0, "rates at its start (rad/s)"), (v1, ""),
+                (g, "g at the start"), (margin, "the stop margin"),
+                (qs0, "the last pose known clear of the stop (rad)"), (qs1, ""), (hits, "stop events so far"),
+                (has, "1: the joint ranges are stops"), (lo0, "range of joint 11 (rad)"), (hi0, ""),
+                (lo1, "range of joint 21 (rad)"), (hi1, ""),
+                (mm[0], "rig_impact's M (with the rotor inertia, kg m^2)"), (mm[1], ""), (mm[2], ""), (mm[3], ""),
+                (stuck0, "1: joint 11 stuck"), (stuck1, "joint 21")),
+        steps=((g2, sgn * s2), (m0, sgn * s20), (m1, sgn * s21), (k2, m0 * w0 + m1 * w1),
+               (ok2, _flag(sp.And(_on(on), sp.Eq(gst, 0), finite(s2, s20, s21), k2 > 0))),
+               (k2d, sp.Piecewise((k2, _on(ok2)), (1.0, True))),
+               (d2, sp.Max(target - g2, 0) / k2d), (z0, y0 + w0 * d2), (z1, y1 + w1 * d2),
+               (vn2, m0 * u0 + m1 * u1), (lam2, sp.Min(vn2, 0) / k2d), (f0, u0 - w0 * lam2), (f1, u1 - w1 * lam2),
+               (fine, _flag(sp.And(_on(ok2), finite(z0, z1, f0, f1)))),
+               (qa0, sp.Piecewise((z0, _on(fine)), (qs0, True))), (qa1, sp.Piecewise((z1, _on(fine)), (qs1, True))),
+               (va0, sp.Piecewise((f0, _on(fine)), (0.0, True))), (va1, sp.Piecewise((f1, _on(fine)), (0.0, True))),
+               (ps0, sp.Piecewise((q0, _on(fine) & (g >= margin)), (qs0, True))),
+               (ps1, sp.Piecewise((q1, _on(fine) & (g >= margin)), (qs1, True))))
+        + r0 + r1
+        + ((hits2, hits + _flag(sp.Or(_on(out0), _on(out1)))), (c0, _crossed(w0r, v0)), (c1, _crossed(w1r, v1))),
+        outputs=((p0, "angle after the contact (rad)"), (p1, ""), (w0r, "rate (rad/s)"), (w1r, ""),
+                 (ps0, "the last pose known clear of the stop (rad)"), (ps1, ""), (hits2, "stop events"),
                  (c0, "1: the rate of joint 11 crossed zero"), (c1, "joint 21")))
 
 
 DRIVE_TORQUE, FRICTION_TORQUE = _drive_torque(), _friction_torque()
 PID_STEP, PD_GRAVITY, COMPUTED_TORQUE = _pid_step(), _pd_gravity(), _computed_torque()
 RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP = _rig_accel(), _rig_slow(), _rig_stick(), _rig_stop()
+RIG_IMPACT, RIG_SLIDE, RIG_SETTLE = _rig_impact(), _rig_slide(), _rig_settle()
 LAWS = (PID_STEP, _filter_coefficient(), DRIVE_TORQUE, FRICTION_TORQUE, PD_GRAVITY, COMPUTED_TORQUE,
-        _rk4_combine(), _energy_guard(), RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP, _rk4_stage())
+        _rk4_combine(), _energy_guard(), RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP, _rk4_stage(),
+        RIG_IMPACT, RIG_SLIDE, RIG_SETTLE)
 RK4_COMBINE = LAWS[6]
 
 

@@ -22,34 +22,48 @@ language is the skeleton: samples, substeps, which blocks to skip, memory layout
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import sympy as sp
 
-from .laws import RIG_ACCEL, RIG_SLOW, RIG_STICK, RIG_STOP, RK4_COMBINE, RK4_NODES, _LawC, _LawNumPy, inline
+from .laws import (RIG_ACCEL, RIG_IMPACT, RIG_SETTLE, RIG_SLIDE, RIG_SLOW, RIG_STICK, RIG_STOP, RK4_COMBINE, RK4_NODES,
+                   _LawC, _LawNumPy, inline)
 
 __all__ = ["STATE", "CONFIG", "BLOCKS", "rig_data"]
 
 #: One run's state, in this order (pairs joint 11, joint 21 adjacent). Read-only per run:
 #: volts (held over the sample), friction, reflected inertia.
 STATE = ("q0", "q1", "v0", "v1", "qs0", "qs1", "stuck0", "stuck1", "crossed0", "crossed1", "slow0", "slow1",
-         "volts0", "volts1", "visc0", "visc1", "coul0", "coul1", "stic0", "stic1", "refl0", "refl1", "hits")
+         "volts0", "volts1", "visc0", "visc1", "coul0", "coul1", "stic0", "stic1", "refl0", "refl1", "hits", "contact")
 #: Settings shared by the runs of a batch.
 CONFIG = ("thesis", "N", "ktt", "amp_gain", "amp_limit", "kt", "R", "rest_rate", "has_limits", "lo0", "hi0",
           "lo1", "hi1", "h")
+
+
+#: What a block may read of the settings: CONFIG and the model's stop margin (c->stop_margin).
+SETTINGS = CONFIG + ("stop_margin",)
 
 
 def _v(name):
     return sp.Symbol(name, real=True)
 
 
+#: The tolerance of the contact's model calls, as a fraction of the stop margin: the contact
+#: evaluates the model a little inside the stop (a pose the RK4 stages refused), never at
+#: the singularity; the singularity measure itself is evaluated wherever the loop closes.
+CONTACT_TOL = 0.5
+
+
 @dataclass(frozen=True)
 class Model:
-    """out, status = reduced_terms(q, qd, p, assembly, stop_margin) inside a block."""
+    """out, status = function(q, [qd,] p, assembly, tol_scale stop_margin) inside a block:
+    the model's reduced_terms (6 outputs) or singularity_measure (3, no qd)."""
     q: tuple
     qd: tuple
-    out: tuple      # 6 symbols
+    out: tuple      # symbols, one per output
     status: object  # symbol
+    function: str = "reduced_terms"
+    tol_scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -60,11 +74,11 @@ class Block:
     writes: tuple   # ((state name, expr), ...) after the ops
 
 
-def _accel(ops, q, qd, stuck, tag):
+def _accel(ops, q, qd, stuck, tag, tol_scale=1.0):
     """The model at (q, qd) and the rig's accelerations there (appends to ops)."""
     out = tuple(_v(f"o{i}_{tag}") for i in range(6))
     st = _v(f"st_{tag}")
-    ops.append(Model(tuple(q), tuple(qd), out, st))
+    ops.append(Model(tuple(q), tuple(qd), out, st, tol_scale=tol_scale))
     args = {f"o{i}": out[i] for i in range(6)}
     args.update(st=st, v0=qd[0], v1=qd[1], stuck0=stuck[0], stuck1=stuck[1])
     args.update({n: _v(n) for n in ("volts0", "volts1", "thesis", "N", "ktt", "amp_gain", "amp_limit", "kt", "R",
@@ -131,15 +145,62 @@ def _blocks() -> tuple:
         ops += steps
         new[f"qn{j}"], new[f"vn{j}"] = r1["x_new"], r2["x_new"]
     args = dict(new, q0=q[0], q1=q[1], v0=v[0], v1=v[1], ok1=oks[0], ok2=oks[1], ok3=oks[2], ok4=oks[3])
-    args.update({n: S[n] for n in ("qs0", "qs1", "hits", "has_limits", "lo0", "hi0", "lo1", "hi1")})
+    args.update({n: S[n] for n in ("qs0", "qs1", "hits", "has_limits", "lo0", "hi0", "lo1", "hi1", "refl0", "refl1",
+                                   "stuck0", "stuck1")})
+    args.update({f"o{i}": _v(f"o{i}_s1") for i in range(4)})  # M at the start (stage 1)
     steps, res = inline(RIG_STOP, args, "stop")
     ops += steps
     rk4 = Block("rk4", "One RK4 substep of the rig under the held volts, then the stops (rig_accel, rk4_combine, "
                 "rig_stop).", tuple(ops),
                 (("q0", res["p0"]), ("q1", res["p1"]), ("v0", res["w0"]), ("v1", res["w1"]), ("qs0", res["ps0"]),
                  ("qs1", res["ps1"]), ("hits", res["hits2"]), ("crossed0", res["crossed0"]),
-                 ("crossed1", res["crossed1"])))
-    return (slow, stick, nostick, rk4)
+                 ("crossed1", res["crossed1"]), ("contact", res["contact"])))
+    return (slow, stick, nostick, rk4, _stop_block(S))
+
+
+def _measure(ops, q, tag):
+    """The singularity measure and its gradient at q (appends to ops)."""
+    out = tuple(_v(f"{n}_{tag}") for n in ("s", "ds0", "ds1"))
+    st = _v(f"st_{tag}")
+    ops.append(Model(tuple(q), (), out, st, function="singularity_measure", tol_scale=0.0))
+    return out, st
+
+
+def _stop_block(S) -> Block:
+    """stop: the substep that met the singularity stop (rk4 wrote contact = 1 and left the
+    start): the impact, the substep along the stop, the settling back onto it. The writes
+    select on contact (the lanes run the block for every lane)."""
+    ops = []
+    q, v, stuck = (S["q0"], S["q1"]), (S["v0"], S["v1"]), (S["stuck0"], S["stuck1"])
+    (s, ds0, ds1), gst = _measure(ops, q, "g1")
+    out = tuple(_v(f"o{i}_m") for i in range(6))
+    st = _v("st_m")
+    ops.append(Model(q, v, out, st, tol_scale=CONTACT_TOL))
+    steps, imp = inline(RIG_IMPACT, {"sg": s, "sg0": ds0, "sg1": ds1, "gst": gst, "o0": out[0], "o1": out[1],
+                                     "o2": out[2], "o3": out[3], "st": st, "refl0": S["refl0"], "refl1": S["refl1"],
+                                     "v0": v[0], "v1": v[1], "stuck0": stuck[0], "stuck1": stuck[1]}, "imp")
+    ops += steps
+    vp = (imp["vp0"], imp["vp1"])
+    acc = _accel(ops, q, vp, stuck, "c", tol_scale=CONTACT_TOL)
+    common = {"w0": imp["w0"], "w1": imp["w1"]}
+    steps, sl = inline(RIG_SLIDE, dict(common, a0=acc["a0"], a1=acc["a1"], aok=acc["ok"], live=imp["live"],
+                                       kd=imp["kd"], n0=imp["n0"], n1=imp["n1"], g=imp["g"], q0=q[0], q1=q[1],
+                                       vp0=vp[0], vp1=vp[1], h=S["h"], stop_margin=_v("stop_margin")), "slide")
+    ops += steps
+    (s2, d20, d21), gst2 = _measure(ops, (sl["y0"], sl["y1"]), "g2")
+    args = dict(common, s2=s2, s20=d20, s21=d21, gst=gst2, on=sl["on"], sgn=imp["sgn"], y0=sl["y0"], y1=sl["y1"],
+                u0=sl["u0"], u1=sl["u1"], target=sl["target"], q0=q[0], q1=q[1], v0=v[0], v1=v[1], g=imp["g"],
+                stop_margin=_v("stop_margin"))
+    args.update({n: S[n] for n in ("qs0", "qs1", "hits", "has_limits", "lo0", "hi0", "lo1", "hi1", "stuck0", "stuck1")})
+    args.update({n: imp[n] for n in ("mm00", "mm01", "mm10", "mm11")})
+    steps, res = inline(RIG_SETTLE, args, "settle")
+    ops += steps
+    on = S["contact"] > 0.5
+    writes = [(n, sp.Piecewise((res[r], on), (S[n], True))) for n, r in
+              (("q0", "p0r"), ("q1", "p1r"), ("v0", "w0r"), ("v1", "w1r"), ("qs0", "ps0"), ("qs1", "ps1"),
+               ("hits", "hits2"), ("crossed0", "crossed0"), ("crossed1", "crossed1"))]
+    return Block("stop", "The substep that met the singularity stop: impact, a substep along the stop, back onto "
+                 "it (rig_impact, rig_accel, rig_slide, rig_settle).", tuple(ops), tuple(writes))
 
 
 BLOCKS = _blocks()
@@ -178,12 +239,20 @@ def _prune(block: Block) -> Block:
     return Block(block.name, block.doc, tuple(reversed(kept)), block.writes)
 
 
+def _tol(op: Model, margin: str) -> str:
+    if op.tol_scale == 0.0:
+        return "0.0"
+    return margin if op.tol_scale == 1.0 else f"{op.tol_scale!r} * {margin}"
+
+
 def _model_lines(cp, op: Model, prefix: str, need: set) -> list:
     tag = op.status.name
-    lines = [f"double qq_{tag}[2], vv_{tag}[2], out_{tag}[6];"]
+    lines = [f"double qq_{tag}[2], {f'vv_{tag}[2], ' if op.qd else ''}out_{tag}[{len(op.out)}];"]
     lines += [f"qq_{tag}[{j}] = {cp.doprint(op.q[j])};" for j in (0, 1)]
-    lines += [f"vv_{tag}[{j}] = {cp.doprint(op.qd[j])};" for j in (0, 1)]
-    call = f"{prefix}_reduced_terms_lane(qq_{tag}, vv_{tag}, c->p, c->assembly, c->stop_margin, out_{tag})"
+    lines += [f"vv_{tag}[{j}] = {cp.doprint(op.qd[j])};" for j in range(len(op.qd))]
+    rates = f"vv_{tag}, " if op.qd else ""
+    call = (f"{prefix}_{op.function}_lane(qq_{tag}, {rates}c->p, c->assembly, {_tol(op, 'c->stop_margin')}, "
+            f"out_{tag})")
     lines.append(f"const double {tag} = {call};" if tag in need else f"(void){call};")
     lines += [f"const double {o.name} = out_{tag}[{i}];" for i, o in enumerate(op.out) if o.name in need]
     return lines
@@ -198,7 +267,7 @@ def _scalar_c(block: Block, prefix: str) -> list:
     for n in STATE:
         if n in used:
             lines.append(f"const double {n} = s[{prefix.upper()}_RS_{n}];")
-    for n in CONFIG:
+    for n in SETTINGS:
         if n in used:
             lines.append(f"const double {n} = c->{n};")
     for op in block.ops:
@@ -228,7 +297,7 @@ def _segments(block: Block) -> list:
                     s = _v(f"in{j}_{tag}")
                     ops.append((s, x))
                     ins.append(s)
-            op = Model(tuple(ins[:2]), tuple(ins[2:]), op.out, op.status)
+            op = replace(op, q=tuple(ins[:2]), qd=tuple(ins[2:]))
         ops.append(op)
     # Each model call in a loop of its own (it vectorises there whatever follows it; the
     # breakaway decision and the stops do not yet, GCC 12 refusing their selects of masks).
@@ -290,7 +359,7 @@ def _lane_c(block: Block, prefix: str) -> dict:
         loops.append(body)
     # The settings are read once, before the loops: a load through c inside a select's arm
     # could trap, which would keep the compiler from if-converting (and vectorising) the loop.
-    config = [f"const double {n} = c->{n};" for n in CONFIG if n in set().union(*need)]
+    config = [f"const double {n} = c->{n};" for n in SETTINGS if n in set().union(*need)]
     return {"temps": crossing, "loops": loops, "config": config,
             "writes": [{"name": n, "index": f"{prefix.upper()}_RS_{n}"} for n, _ in block.writes]}
 
@@ -303,7 +372,7 @@ def _numpy(block: Block) -> list:
     for n in STATE:
         if n in used:
             lines.append(f"{n} = s[\"{n}\"]")
-    for n in CONFIG:
+    for n in SETTINGS:
         if n in used:
             lines.append(f"{n} = c[\"{n}\"]")
     for op in block.ops:
@@ -311,7 +380,9 @@ def _numpy(block: Block) -> list:
             tag = op.status.name
             q = ", ".join(pp.doprint(e) for e in op.q)
             qd = ", ".join(pp.doprint(e) for e in op.qd)
-            lines.append(f"out_{tag}, {tag} = terms(_pair({q}), _pair({qd}), c[\"p\"], c[\"assembly\"], c[\"stop_margin\"])")
+            fn, rates = ("terms", f"_pair({qd}), ") if op.function == "reduced_terms" else ("measure", "")
+            tol = _tol(op, 'c["stop_margin"]')
+            lines.append(f"out_{tag}, {tag} = {fn}(_pair({q}), {rates}c[\"p\"], c[\"assembly\"], {tol})")
             lines.append(f"{tag} = np.asarray({tag}, dtype=float)")
             lines += [f"{o.name} = out_{tag}[..., {i}]" for i, o in enumerate(op.out)]
         else:

@@ -118,6 +118,7 @@ class Rig:
         P = robot.parameters
         self.robot = robot
         self._terms_raw = robot._backend.function("reduced_terms")
+        self._measure_raw = robot._backend.function("singularity_measure")
         self._p = robot._p
         try:
             self.batch = tuple(int(b) for b in batch)
@@ -286,7 +287,7 @@ class Rig:
         for name, arr in pairs.items():
             arr = np.broadcast_to(np.asarray(arr, dtype=float), shape)
             s[f"{name}0"], s[f"{name}1"] = arr[..., 0].copy(), arr[..., 1].copy()
-        for name in ("crossed0", "crossed1", "slow0", "slow1"):
+        for name in ("crossed0", "crossed1", "slow0", "slow1", "contact"):
             s[name] = np.zeros(self.batch)
         s["hits"] = np.asarray(self.stop_hits, dtype=float).copy()
         return s
@@ -336,6 +337,8 @@ class Rig:
                 else:
                     laws.rig_nostick(c, s)
                 laws.rig_rk4(c, s, self._terms_raw)
+                if np.any(s["contact"] > 0.5):
+                    laws.rig_stop(c, s, self._terms_raw, self._measure_raw)
                 if np.all((s["stuck0"] > 0.5) & (s["stuck1"] > 0.5)):
                     break
 

@@ -34,15 +34,12 @@ def test_position_control_runs_away_into_the_stops_and_finishes(monkeypatch, cap
     out = capsys.readouterr().out
     assert "Unable" not in out and "samples 800" in out
     final = float(re.search(r"final position (-?[\d.]+) deg", out).group(1))
-    # psi11 = 150 deg + final: at the 0 deg stop, or a step short of it where the mechanism
-    # met its stop before the singularity first (the rig backs off one step, at rest).
+    # psi11 = 150 deg + final: at the 0 deg stop, or short of it where the mechanism met its
+    # stop before the singularity first (held against it, sliding along it under the drive).
     assert -150.2 <= final <= -145.0
     assert any(issubclass(w.category, quarc.PlantStopWarning) for w in seen)
 
 
-@pytest.mark.xfail(strict=True, reason="the rig's stop before the singularity puts both joints at rest whenever the "
-                   "drive pushes into it at all (no sliding along the stop): here joint 11's P control cannot pull "
-                   "the robot off it (same in NumPy and C); reported with issue #17")
 def test_position_control_with_the_five_bar_sign_stays_near_the_command(monkeypatch, capsys):
     assert run_client("position_control.py", "q4", 3000, 1, options=("--timing", "lockstep"),
                       monkeypatch=monkeypatch) == 0

@@ -36,7 +36,7 @@ def test_the_rig_laws_are_written_only_in_the_derivation():
     for block in ("slow", "stick", "nostick", "rk4"):
         assert f"laws.rig_{block}(" in rig
         assert f"{{{{ prefix }}}}_rig_{block}(" in template and f"{{{{ prefix }}}}_rig_{block}_lanes(" in template
-    assert laws.RIG_BLOCKS == ("slow", "stick", "nostick", "rk4")
+    assert laws.RIG_BLOCKS == ("slow", "stick", "nostick", "rk4", "stop")
     loop = _source("generated/physical_loop.c")
     # Each block printed twice in C (one run, the lanes), from the one program.
     for block in laws.RIG_BLOCKS:
