@@ -364,7 +364,7 @@ def _rig_stop() -> Law:
                (contact, 1 - ok),
                # Stage 1 is the start itself: evaluated there, the start is clear of the stop.
                (ps0, sp.Piecewise((q0, _on(ok1)), (qs0, True))), (ps1, sp.Piecewise((q1, _on(ok1)), (qs1, True))),
-               (hits1, hits + 1 - ok),
+               (hits1, hits),
                (qa0, sp.Piecewise((qn0, _on(ok)), (q0, True))), (qa1, sp.Piecewise((qn1, _on(ok)), (q1, True))),
                (va0, sp.Piecewise((vn0, _on(ok)), (v0, True))), (va1, sp.Piecewise((vn1, _on(ok)), (v1, True))))
         + r0 + r1
@@ -375,68 +375,90 @@ def _rig_stop() -> Law:
                  (contact, "1: the substep met the singularity stop (the contact resolves it)")))
 
 
-def _metric_direction(n0, n1, m00, m01, m10, m11, stuck0, stuck1, tag):
-    """w = M^-1 n on the joints that are free (a stuck joint does not move: its entry 0, the
-    other from its own row), and k = n^T w, the stop's inverse effective mass (1/(kg m^2))."""
-    det, w0, w1, k = _s(f"det{tag} w0{tag} w1{tag} k{tag}")
-    return ((det, m00 * m11 - m01 * m10),
-            (w0, sp.Piecewise((0.0, _on(stuck0)), (n0 / m00, _on(stuck1)), ((m11 * n0 - m01 * n1) / det, True))),
-            (w1, sp.Piecewise((0.0, _on(stuck1)), (n1 / m11, _on(stuck0)), ((m00 * n1 - m10 * n0) / det, True))),
-            (k, n0 * w0 + n1 * w1)), w0, w1, k
-
-
 def _rig_impact() -> Law:
     """The impact on the stop g(q) = |s(q)| >= margin: inelastic, in the mass metric."""
     sg, sg0, sg1, gst, o0, o1, o2, o3, st, refl0, refl1 = _s("sg sg0 sg1 gst o0 o1 o2 o3 st refl0 refl1")
-    v0, v1, stuck0, stuck1 = _s("v0 v1 stuck0 stuck1")
+    v0, v1, af0, af1, aok, h, margin = _s("v0 v1 af0 af1 aok h stop_margin")
     sgn, g, n0, n1, okm, m00, m11, m01, m10 = _s("sgn g n0 n1 okm mm00 mm11 mm01 mm10")
-    live, kd, vn, lam, vp0, vp1 = _s("live kd vn lam vp0 vp1")
-    dsteps, w0, w1, k = _metric_direction(n0, n1, m00, m01, m10, m11, stuck0, stuck1, "")
+    target, glin, hit = _s("target glin hit")
+    det, w0, w1, k, live, kd, vn, lam, vp0, vp1 = _s("det w0 w1 k live kd vn lam vp0 vp1")
     return Law(
         "rig_impact", "The impact on the singularity stop g(q) = |s(q)| >= margin: only the rate into the stop is "
         "removed, in the mass metric, v+ = v - M^-1 n min(n^T v, 0) / (n^T M^-1 n), n = grad g (inelastic: "
-        "the kinetic energy drops by (n^T v)^2 / (2 n^T M^-1 n)).",
+        "the kinetic energy drops by (n^T v)^2 / (2 n^T M^-1 n); the impulse overcomes any sticking).",
         inputs=((sg, "the singularity measure s at the substep's start"), (sg0, "ds/dpsi11 (1/rad)"), (sg1, "ds/dpsi21"),
                 (gst, "its status (0 ok)"), (o0, "the model's M (row-major, kg m^2) at the start"), (o1, ""), (o2, ""),
                 (o3, ""), (st, "its status (0 ok)"), (refl0, "reflected rotor inertia (kg m^2)"), (refl1, ""),
-                (v0, "rates at the start (rad/s)"), (v1, ""), (stuck0, "1: joint 11 stuck"), (stuck1, "joint 21")),
+                (v0, "rates at the start (rad/s)"), (v1, ""),
+                (af0, "free q'' at the start (rig_accel, no joint stuck; rad/s^2)"), (af1, ""),
+                (aok, "1: rig_accel evaluated"), (h, "substep (s)"), (margin, "the stop margin")),
         # g = |s|: the mechanism stays on one side of the singularity (the assembly mode's).
         steps=((sgn, sp.Piecewise((1.0, sg >= 0), (-1.0, True))), (g, sgn * sg), (n0, sgn * sg0), (n1, sgn * sg1),
                (okm, _flag(sp.And(sp.Eq(gst, 0), sp.Eq(st, 0), finite(sg, sg0, sg1, o0, o1, o2, o3)))),
                (m00, sp.Piecewise((o0 + refl0, _on(okm)), (1.0, True))), (m01, sp.Piecewise((o1, _on(okm)), (0.0, True))),
-               (m10, sp.Piecewise((o2, _on(okm)), (0.0, True))), (m11, sp.Piecewise((o3 + refl1, _on(okm)), (1.0, True))))
-        + dsteps
-        + ((live, _flag(sp.And(_on(okm), k > 0, finite(w0, w1, k)))), (kd, sp.Piecewise((k, _on(live)), (1.0, True))),
-           (vn, n0 * v0 + n1 * v1),
-           (lam, sp.Piecewise((sp.Min(vn, 0) / kd, _on(live)), (0.0, True))),
-           (vp0, v0 - sp.Piecewise((w0, _on(live)), (0.0, True)) * lam),
-           (vp1, v1 - sp.Piecewise((w1, _on(live)), (0.0, True)) * lam)),
+               (m10, sp.Piecewise((o2, _on(okm)), (0.0, True))), (m11, sp.Piecewise((o3 + refl1, _on(okm)), (1.0, True))),
+               # w = M^-1 n (Cramer), k = n^T M^-1 n: the stop's inverse effective inertia.
+               (det, m00 * m11 - m01 * m10), (w0, (m11 * n0 - m01 * n1) / det), (w1, (m00 * n1 - m10 * n0) / det),
+               (k, n0 * w0 + n1 * w1),
+               (live, _flag(sp.And(_on(okm), k > 0, finite(w0, w1, k)))), (kd, sp.Piecewise((k, _on(live)), (1.0, True))),
+               (vn, n0 * v0 + n1 * v1),
+               # The stop is met in this substep when g is at it or a free (semi-implicit Euler)
+               # step would take the linearised g below it; else the substep is free flight.
+               (target, margin * (1 + STOP_CLEARANCE)),
+               (glin, g + h * (vn + h * (n0 * af0 + n1 * af1))),
+               (hit, _flag(sp.Or(~_on(live), ~_on(aok), g < target, glin < target))),
+               (lam, sp.Piecewise((sp.Min(vn, 0) / kd, sp.And(_on(live), _on(hit))), (0.0, True))),
+               (vp0, v0 - sp.Piecewise((w0, _on(live)), (0.0, True)) * lam),
+               (vp1, v1 - sp.Piecewise((w1, _on(live)), (0.0, True)) * lam)),
         outputs=((vp0, "rate after the impact (rad/s)"), (vp1, ""), (live, "1: the contact could be evaluated"),
+                 (hit, "1: the substep meets the stop"),
                  (sgn, "the side of the singularity (+1 or -1)"), (g, "g = |s| at the start"), (n0, "grad g (1/rad)"),
-                 (n1, ""), (w0, "M^-1 grad g on the free joints (1/(kg m^2 rad))"), (w1, ""),
+                 (n1, ""), (w0, "M^-1 grad g (1/(kg m^2 rad))"), (w1, ""),
                  (kd, "grad g^T M^-1 grad g (1 where not live)"), (m00, "M with the rotor inertia (kg m^2)"),
                  (m01, ""), (m10, ""), (m11, "")))
 
 
 def _rig_slide() -> Law:
     a0, a1, aok, live, w0, w1, kd, n0, n1, g = _s("a0 a1 aok live w0 w1 kd n0 n1 g")
-    q0, q1, vp0, vp1, h, margin = _s("q0 q1 vp0 vp1 h stop_margin")
-    on, an, mu, ac0, ac1, u0, u1, x0, x1, target, glin, d, y0, y1 = _s(
-        "on an mu ac0 ac1 u0 u1 x0 x1 target glin d y0 y1")
+    dr0, dr1, bias0, bias1, m00, m01, m10, m11 = _s("drive0 drive1 bias0 bias1 mm00 mm01 mm10 mm11")
+    visc0, visc1, coul0, coul1, stic0, stic1 = _s("visc0 visc1 coul0 coul1 stic0 stic1")
+    q0, q1, vp0, vp1, h, margin, hit = _s("q0 q1 vp0 vp1 h stop_margin hit")
+    on, an, push, t0, t1, mt, sig, nu, F, bt, lim, trial, sig1, nu1 = _s(
+        "on an push t0 t1 mt sig nu F bt lim trial sig1 nu1")
+    fu0, fu1, u0, u1, x0, x1, target, glin, d, y0, y1 = _s("fu0 fu1 u0 u1 x0 x1 target glin d y0 y1")
     return Law(
-        "rig_slide", "A substep along the stop: the stop's reaction pushes out only, a_c = a - M^-1 n min(n^T a, 0) "
-        "/ (n^T M^-1 n); semi-implicit Euler (v' = v+ + h a_c, q' = q + h v'); then q' back onto the stop along "
-        "M^-1 n where the linearised g falls below margin (1 + STOP_CLEARANCE).",
-        inputs=((a0, "q'' at the start and the rates after the impact (rig_accel, rad/s^2)"), (a1, ""),
-                (aok, "1: rig_accel evaluated"), (live, "rig_impact's flag"), (w0, "rig_impact's M^-1 n"), (w1, ""),
-                (kd, "n^T M^-1 n"), (n0, "grad g (1/rad)"), (n1, ""), (g, "g at the start"),
+        "rig_slide", "A substep at the stop. Pulled off it (n^T a >= 0, a the free q''): free, semi-implicit Euler. "
+        "Pushed into it: one degree of freedom along the stop, q' = t sigma + M^-1 n nu with t = (n_2, -n_1) "
+        "(t^T n = 0): (t^T M t) sigma' = t^T (drive - C q' - G) - (sum b_j t_j^2) sigma - (sum tau_c,j |t_j|) "
+        "sign(sigma), viscous friction implicit, Coulomb friction as an impulse that can stop the slide and hold it "
+        "(breakaway sum tau_s,j |t_j| from rest), the leaving rate nu not below 0. Then q' = q + h q', back onto "
+        "the stop along M^-1 n where the linearised g falls below margin (1 + STOP_CLEARANCE).",
+        inputs=((a0, "free q'' at the start and the rates after the impact (rig_accel, rad/s^2)"), (a1, ""),
+                (aok, "1: rig_accel evaluated"), (dr0, "drive torque there (N m)"), (dr1, ""),
+                (bias0, "C q' + G there (N m)"), (bias1, ""), (live, "rig_impact's flag"), (w0, "rig_impact's M^-1 n"),
+                (w1, ""), (kd, "n^T M^-1 n"), (n0, "grad g (1/rad)"), (n1, ""), (g, "g at the start"),
+                (m00, "M with the rotor inertia (kg m^2)"), (m01, ""), (m10, ""), (m11, ""),
+                (visc0, "viscous friction (N m s/rad)"), (visc1, ""), (coul0, "Coulomb friction (N m)"), (coul1, ""),
+                (stic0, "breakaway torque (N m)"), (stic1, ""),
                 (q0, "angles at the start (rad)"), (q1, ""), (vp0, "rates after the impact (rad/s)"), (vp1, ""),
-                (h, "substep (s)"), (margin, "the stop margin (|s| of the stop)")),
+                (h, "substep (s)"), (margin, "the stop margin (|s| of the stop)"), (hit, "rig_impact's flag")),
         steps=((on, _flag(sp.And(_on(live), _on(aok)))),
-               (an, n0 * a0 + n1 * a1),
-               (mu, sp.Piecewise((sp.Min(an, 0) / kd, _on(on)), (0.0, True))),
-               (ac0, a0 - w0 * mu), (ac1, a1 - w1 * mu),
-               (u0, vp0 + h * ac0), (u1, vp1 + h * ac1), (x0, q0 + h * u0), (x1, q1 + h * u1),
+               (an, n0 * a0 + n1 * a1), (push, _flag(sp.And(_on(on), _on(hit), an < 0))),
+               (t0, n1), (t1, -n0),
+               (mt, sp.Piecewise((t0 * (m00 * t0 + m01 * t1) + t1 * (m10 * t0 + m11 * t1), _on(push)), (1.0, True))),
+               # v = t sigma + w nu: t and w = M^-1 n are orthogonal in the mass metric (t^T M w = t^T n = 0).
+               (sig, (t0 * (m00 * vp0 + m01 * vp1) + t1 * (m10 * vp0 + m11 * vp1)) / mt),
+               (nu, (n0 * vp0 + n1 * vp1) / kd),
+               (F, t0 * (dr0 - bias0) + t1 * (dr1 - bias1)), (bt, visc0 * t0**2 + visc1 * t1**2),
+               (lim, h * sp.Piecewise((stic0 * sp.Abs(t0) + stic1 * sp.Abs(t1), sp.Eq(sig, 0)),
+                                      (coul0 * sp.Abs(t0) + coul1 * sp.Abs(t1), True)) / mt),
+               (trial, (sig + h * F / mt) / (1 + h * bt / mt)),
+               (sig1, sp.sign(trial) * sp.Max(sp.Abs(trial) - lim, 0)),
+               (nu1, sp.Max(nu + h * an / kd, 0)),
+               (fu0, vp0 + h * a0), (fu1, vp1 + h * a1),
+               (u0, sp.Piecewise((t0 * sig1 + w0 * nu1, _on(push)), (fu0, True))),
+               (u1, sp.Piecewise((t1 * sig1 + w1 * nu1, _on(push)), (fu1, True))),
+               (x0, q0 + h * u0), (x1, q1 + h * u1),
                (target, margin * (1 + STOP_CLEARANCE)),
                (glin, g + n0 * (x0 - q0) + n1 * (x1 - q1)),
                (d, sp.Piecewise((sp.Max(target - glin, 0) / kd, _on(on)), (0.0, True))),
@@ -447,7 +469,7 @@ def _rig_slide() -> Law:
 
 def _rig_settle() -> Law:
     s2, s20, s21, gst, on, sgn, y0, y1, u0, u1, w0, w1, target = _s("s2 s20 s21 gst on sgn y0 y1 u0 u1 w0 w1 target")
-    q0, q1, v0, v1, g, margin, qs0, qs1, hits = _s("q0 q1 v0 v1 g stop_margin qs0 qs1 hits")
+    q0, q1, v0, v1, g, margin, qs0, qs1, hits, hit = _s("q0 q1 v0 v1 g stop_margin qs0 qs1 hits hit")
     has, lo0, hi0, lo1, hi1 = _s("has_limits lo0 hi0 lo1 hi1")
     g2, m0, m1, k2, ok2, k2d, d2, z0, z1, vn2, lam2, f0, f1, fine = _s("g2 m0 m1 k2 ok2 k2d d2 z0 z1 vn2 lam2 f0 f1 fine")
     qa0, qa1, va0, va1, ps0, ps1, hits2, c0, c1 = _s("qa0 qa1 va0 va1 ps0 ps1 hits2 crossed0 crossed1")
@@ -467,6 +489,7 @@ def _rig_settle() -> Law:
                 (q0, "angles at the substep's start (rad)"), (q1, ""), (v0, "rates at its start (rad/s)"), (v1, ""),
                 (g, "g at the start"), (margin, "the stop margin"),
                 (qs0, "the last pose known clear of the stop (rad)"), (qs1, ""), (hits, "stop events so far"),
+                (hit, "1: the substep met the stop (rig_impact)"),
                 (has, "1: the joint ranges are stops"), (lo0, "range of joint 11 (rad)"), (hi0, ""),
                 (lo1, "range of joint 21 (rad)"), (hi1, ""),
                 (mm[0], "rig_impact's M (with the rotor inertia, kg m^2)"), (mm[1], ""), (mm[2], ""), (mm[3], ""),
@@ -482,7 +505,8 @@ def _rig_settle() -> Law:
                (ps0, sp.Piecewise((q0, _on(fine) & (g >= margin)), (qs0, True))),
                (ps1, sp.Piecewise((q1, _on(fine) & (g >= margin)), (qs1, True))))
         + r0 + r1
-        + ((hits2, hits + _flag(sp.Or(_on(out0), _on(out1)))), (c0, _crossed(w0r, v0)), (c1, _crossed(w1r, v1))),
+        + ((hits2, hits + _flag(sp.Or(_on(hit), ~_on(fine), _on(out0), _on(out1)))), (c0, _crossed(w0r, v0)),
+           (c1, _crossed(w1r, v1))),
         outputs=((p0, "angle after the contact (rad)"), (p1, ""), (w0r, "rate (rad/s)"), (w1r, ""),
                  (ps0, "the last pose known clear of the stop (rad)"), (ps1, ""), (hits2, "stop events"),
                  (c0, "1: the rate of joint 11 crossed zero"), (c1, "joint 21")))

@@ -48,6 +48,10 @@ def _v(name):
     return sp.Symbol(name, real=True)
 
 
+#: The RK4 stages' tolerance, as a multiple of the stop margin: a substep is integrated by RK4
+#: only while every stage keeps this clear of the stop (then its end cannot overshoot the stop
+#: itself); closer, the contact block integrates it (free, or at the stop).
+RK4_TOL = 1.01
 #: The tolerance of the contact's model calls, as a fraction of the stop margin: the contact
 #: evaluates the model a little inside the stop (a pose the RK4 stages refused), never at
 #: the singularity; the singularity measure itself is evaluated wherever the loop closes.
@@ -132,7 +136,7 @@ def _blocks() -> tuple:
                 ops.append((w_new[j], v[j] + cv * acc[-1][j]))
             w = w_new
         points.append(w)
-        res = _accel(ops, x, w, stuck, f"s{k + 1}")
+        res = _accel(ops, x, w, stuck, f"s{k + 1}", tol_scale=RK4_TOL)
         acc.append((res["a0"], res["a1"]))
         oks.append(res["ok"])
     new = {}
@@ -171,35 +175,42 @@ def _stop_block(S) -> Block:
     start): the impact, the substep along the stop, the settling back onto it. The writes
     select on contact (the lanes run the block for every lane)."""
     ops = []
-    q, v, stuck = (S["q0"], S["q1"]), (S["v0"], S["v1"]), (S["stuck0"], S["stuck1"])
+    q, v = (S["q0"], S["q1"]), (S["v0"], S["v1"])
     (s, ds0, ds1), gst = _measure(ops, q, "g1")
-    out = tuple(_v(f"o{i}_m") for i in range(6))
-    st = _v("st_m")
-    ops.append(Model(q, v, out, st, tol_scale=CONTACT_TOL))
+    free = _accel(ops, q, v, (0.0, 0.0), "m", tol_scale=CONTACT_TOL)
+    out, st = tuple(_v(f"o{i}_m") for i in range(6)), _v("st_m")  # the model's own M (rig_accel adds the rotors)
     steps, imp = inline(RIG_IMPACT, {"sg": s, "sg0": ds0, "sg1": ds1, "gst": gst, "o0": out[0], "o1": out[1],
                                      "o2": out[2], "o3": out[3], "st": st, "refl0": S["refl0"], "refl1": S["refl1"],
-                                     "v0": v[0], "v1": v[1], "stuck0": stuck[0], "stuck1": stuck[1]}, "imp")
+                                     "v0": v[0], "v1": v[1], "af0": free["a0"], "af1": free["a1"], "aok": free["ok"],
+                                     "h": S["h"], "stop_margin": _v("stop_margin")}, "imp")
     ops += steps
     vp = (imp["vp0"], imp["vp1"])
-    acc = _accel(ops, q, vp, stuck, "c", tol_scale=CONTACT_TOL)
+    # At the stop the joints move together (or are held by the stop): no joint sticks on its own.
+    acc = _accel(ops, q, vp, (0.0, 0.0), "c", tol_scale=CONTACT_TOL)
     common = {"w0": imp["w0"], "w1": imp["w1"]}
-    steps, sl = inline(RIG_SLIDE, dict(common, a0=acc["a0"], a1=acc["a1"], aok=acc["ok"], live=imp["live"],
-                                       kd=imp["kd"], n0=imp["n0"], n1=imp["n1"], g=imp["g"], q0=q[0], q1=q[1],
-                                       vp0=vp[0], vp1=vp[1], h=S["h"], stop_margin=_v("stop_margin")), "slide")
+    mm = {n: imp[n] for n in ("mm00", "mm01", "mm10", "mm11")}
+    args = dict(common, **mm, a0=acc["a0"], a1=acc["a1"], aok=acc["ok"], live=imp["live"], kd=imp["kd"], n0=imp["n0"],
+                n1=imp["n1"], g=imp["g"], q0=q[0], q1=q[1], vp0=vp[0], vp1=vp[1], h=S["h"],
+                stop_margin=_v("stop_margin"), drive0=acc["drive0"], drive1=acc["drive1"], bias0=acc["bias0"],
+                bias1=acc["bias1"], hit=imp["hit"])
+    args.update({n: S[n] for n in ("visc0", "visc1", "coul0", "coul1", "stic0", "stic1")})
+    steps, sl = inline(RIG_SLIDE, args, "slide")
     ops += steps
     (s2, d20, d21), gst2 = _measure(ops, (sl["y0"], sl["y1"]), "g2")
     args = dict(common, s2=s2, s20=d20, s21=d21, gst=gst2, on=sl["on"], sgn=imp["sgn"], y0=sl["y0"], y1=sl["y1"],
                 u0=sl["u0"], u1=sl["u1"], target=sl["target"], q0=q[0], q1=q[1], v0=v[0], v1=v[1], g=imp["g"],
+                hit=imp["hit"],
                 stop_margin=_v("stop_margin"))
-    args.update({n: S[n] for n in ("qs0", "qs1", "hits", "has_limits", "lo0", "hi0", "lo1", "hi1", "stuck0", "stuck1")})
-    args.update({n: imp[n] for n in ("mm00", "mm01", "mm10", "mm11")})
+    args.update({n: S[n] for n in ("qs0", "qs1", "hits", "has_limits", "lo0", "hi0", "lo1", "hi1")})
+    args.update(mm, stuck0=0.0, stuck1=0.0)
     steps, res = inline(RIG_SETTLE, args, "settle")
     ops += steps
     on = S["contact"] > 0.5
     writes = [(n, sp.Piecewise((res[r], on), (S[n], True))) for n, r in
               (("q0", "p0r"), ("q1", "p1r"), ("v0", "w0r"), ("v1", "w1r"), ("qs0", "ps0"), ("qs1", "ps1"),
                ("hits", "hits2"), ("crossed0", "crossed0"), ("crossed1", "crossed1"))]
-    return Block("stop", "The substep that met the singularity stop: impact, a substep along the stop, back onto "
+    writes += [(n, sp.Piecewise((sp.Float(0.0), on), (S[n], True))) for n in ("stuck0", "stuck1")]
+    return Block("contact", "The substep that met the singularity stop: impact, a substep along the stop, back onto "
                  "it (rig_impact, rig_accel, rig_slide, rig_settle).", tuple(ops), tuple(writes))
 
 

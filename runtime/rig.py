@@ -338,7 +338,7 @@ class Rig:
                     laws.rig_nostick(c, s)
                 laws.rig_rk4(c, s, self._terms_raw)
                 if np.any(s["contact"] > 0.5):
-                    laws.rig_stop(c, s, self._terms_raw, self._measure_raw)
+                    laws.rig_contact(c, s, self._terms_raw, self._measure_raw)
                 if np.all((s["stuck0"] > 0.5) & (s["stuck1"] > 0.5)):
                     break
 
