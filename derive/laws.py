@@ -27,8 +27,13 @@ Laws here:
 - The rig's own laws (its substep is the program of :mod:`fivebar.derive.rig_laws`, made of
   them): ``rig_accel`` (the joint accelerations from the model's M, C q' + G: drive and
   friction, the reflected rotor inertia, a stuck joint held), ``rig_slow`` (which joints may
-  stick), ``rig_stick`` (the breakaway decision), ``rig_stop`` (the mechanical stops: the
-  singularity stop and the joint ranges, and the rate's zero crossing).
+  stick), ``rig_stick`` (the breakaway decision), ``rig_stop`` (after an RK4 substep: hands a
+  substep that met the singularity stop to the contact; the joint ranges; the rate's zero
+  crossing), and the contact with the singularity stop g(q) = |s(q)| >= stop_margin, a
+  unilateral constraint: ``rig_impact`` (inelastic, in the mass metric: v+ = v - M^-1 n
+  min(n^T v, 0) / (n^T M^-1 n), n = grad g), ``rig_slide`` (pushed into the stop, one degree
+  of freedom along it with the joints' friction projected on it; pulled off, free) and
+  ``rig_settle`` (back onto the stop, the rate into it removed, never a NaN).
 """
 from __future__ import annotations
 

@@ -75,7 +75,7 @@ STRUCTS = {
     "rig_io": [
         ("q", "double *", "in/out: true angles (B x 2, rad)"),
         ("qd", "double *", "in/out: true rates"),
-        ("q_safe", "double *", "in/out: the last accepted pose (the stop returns there)"),
+        ("q_safe", "double *", "in/out: the last pose known clear of the stop (a failed contact returns there)"),
         ("volts", "double *", "in/out: the held DAC output (V)"),
         ("viscous", "const double *", "per run and joint (N m s/rad)"),
         ("coulomb", "const double *", "(N m)"),

@@ -10,7 +10,10 @@ program below: blocks of assignments made of the laws of :mod:`fivebar.derive.la
 - ``nostick``: no joint stuck (what ``stick`` gives when no joint is slow or no joint has a
   breakaway torque: the skeletons skip ``stick`` then, an exact shortcut);
 - ``rk4``: the drive, friction and the model at the four RK4 stages (``rig_accel``), the
-  RK4 update (``rk4_combine``), the stops and the zero crossing (``rig_stop``).
+  RK4 update (``rk4_combine``), the stops and the zero crossing (``rig_stop``);
+- ``contact``: a substep that met the singularity stop (``rk4`` wrote ``contact`` = 1; the
+  skeletons run it then): the model's ``singularity_measure`` and terms, the impact
+  (``rig_impact``), the substep at the stop (``rig_slide``), back onto it (``rig_settle``).
 
 The state of one run is a vector of doubles (``STATE``; flags are 0.0/1.0); the settings
 shared by the runs are ``CONFIG`` (plus the model's p, assembly and the stop margin). From

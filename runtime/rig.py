@@ -16,11 +16,15 @@ Chain, per joint i (channel 0 <-> joint 11, channel 1 <-> joint 21):
   torque tau_s >= tau_c (a joint at rest stays at rest while the torque that would move
   it is below tau_s);
 - mechanical stops: the mechanism cannot be driven into its parallel singularity (links 13
-  and 23 aligned): a step that would bring |sin(angle between them)| below ``stop_margin``
-  at any RK4 stage ends against the stop -- the rig stays at its last pose clear of the stop,
-  at rest (an inelastic stop). Joint ranges from the description (``[limits]``), when it gives
-  them, are stops too: a joint that reaches its limit stays there, at rest, while pushed.
-  A rig therefore never fails for configuration reasons; ``stop_hits`` counts the events;
+  and 23 aligned): g(q) = |sin(angle between them)| >= ``stop_margin`` is a unilateral
+  constraint (derive/laws.py rig_impact, rig_slide, rig_settle): an inelastic impact removes
+  only the rate into the stop, in the mass metric; pushed into it the robot slides along it
+  (one degree of freedom, the joints' friction projected on it: it can stop and hold the
+  slide); pulled off, it leaves; the pose is kept on g >= stop_margin. Joint ranges from the
+  description (``[limits]``), when it gives them, are stops per joint: a joint that reaches
+  its limit stays there, at rest, while pushed (the other joint taking the stop's reaction
+  in the mass metric). A rig therefore never fails for configuration reasons; ``stop_hits``
+  counts the substeps spent at a stop;
 - encoders: counts_per_rev per joint revolution, zero at the pose the rig starts in
   (the calibration pose of Table 14 by default), positive along positive psi.
 
@@ -174,7 +178,7 @@ class Rig:
         self._check_start()
         self.qd = np.zeros(shape)
         self.zero = self.q.copy()
-        self.q_safe = self.q.copy()  # where the last accepted step started
+        self.q_safe = self.q.copy()  # the last pose known clear of the stop (a failed contact returns there)
         self.volts = np.zeros(shape)
         self.gravity_on = (P.gx, P.gy) != (0.0, 0.0)
         self.t = 0.0

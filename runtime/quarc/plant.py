@@ -7,8 +7,10 @@ remainder shorter than one rig sample as one shorter step.
 
 Stops are the rig's own (:class:`fivebar.runtime.rig.Rig`): the stop short of the parallel
 singularity and the joint ranges the card hands it (``joint_limits``). A runaway controller
-ends with the robot held against a stop and the encoders still reading. The plant only
-counts the rig's stop events (``stops``); the first one issues a :class:`PlantStopWarning`.
+ends with the robot held against a stop (or sliding along the one before the singularity,
+where the drive pushes along it) and the encoders still reading. The plant only counts the
+rig's stop events (``stops``: substeps spent at a stop); the first one issues a
+:class:`PlantStopWarning`.
 """
 from __future__ import annotations
 
@@ -197,7 +199,8 @@ class Plant:
         if not self._warned:
             self._warned = True
             self.pending = (f"the emulated robot hit a stop (a joint range or the stop short of the parallel "
-                            f"singularity) at t = {self.t:.3f} s; it is held there and the encoders keep reading")
+                            f"singularity) at t = {self.t:.3f} s; it is held against it (or slides along it where the drive "
+                            f"pushes along it) and the encoders keep reading")
             if not getattr(threading.current_thread(), "plant_clock", False):
                 self.issue_pending()
 
