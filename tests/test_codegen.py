@@ -132,8 +132,11 @@ def test_unknown_model_and_backend():
 def test_opcount_report_lists_every_function():
     text = (GENERATED / "opcount.md").read_text()
     import fivebar.generated.physical_model as m
+    from fivebar.derive.baseline import BEFORE_STAGING
     for name in m.FUNCTIONS:
-        row = re.search(rf"\| physical \| `{name}` \| (\d+) \| (\d+) \|", text)
+        # A function newer than the baseline (singularity_measure) has no counts from before the staging.
+        old = r"(\d+) \| (\d+)" if ("physical", name) in BEFORE_STAGING else r"- \| -"
+        row = re.search(rf"\| physical \| `{name}` \| {old} \| (\d+) \|", text)
         assert row, name
 
 

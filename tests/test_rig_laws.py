@@ -33,7 +33,7 @@ def test_the_rig_laws_are_written_only_in_the_derivation():
         assert word not in template, word
     for word in ("friction_torque(", "np.clip(self.q", "need =", "q_new", "rk4_combine("):
         assert word not in rig, word
-    for block in ("slow", "stick", "nostick", "rk4"):
+    for block in ("slow", "stick", "nostick", "rk4", "contact"):
         assert f"laws.rig_{block}(" in rig
         assert f"{{{{ prefix }}}}_rig_{block}(" in template and f"{{{{ prefix }}}}_rig_{block}_lanes(" in template
     assert laws.RIG_BLOCKS == ("slow", "stick", "nostick", "rk4", "contact")
@@ -93,7 +93,7 @@ def test_the_numpy_rig_runs_the_same_program_as_the_c_loop(robot):
     assert np.all(q1 >= lo - 1e-12) and np.all(q1 <= hi + 1e-12)
 
 
-@pytest.mark.parametrize("block", ["slow", "stick", "nostick", "rk4"])
+@pytest.mark.parametrize("block", ["slow", "stick", "nostick", "rk4", "contact"])
 def test_each_block_is_printed_branch_free_for_the_lanes(block):
     """The lane print has no if: selects only (what lets the compiler vectorise it)."""
     loop = _source("generated/thesis_loop.c")
