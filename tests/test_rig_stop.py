@@ -178,3 +178,24 @@ def test_a_state_that_cannot_be_evaluated_never_becomes_nan(robots, engine):
     rig.step(5)
     assert np.all(np.isfinite(rig.q)) and np.all(np.isfinite(rig.qd)) and int(rig.stop_hits) > 0
     assert np.all(np.abs(rig.q - before) < 0.5)
+
+
+@pytest.mark.parametrize("engine", ["numpy", "c"])
+def test_a_joint_held_at_its_range_leaves_the_other_the_dynamics_of_its_own_row(robots, engine):
+    """Joint 11 pushed into its range limit, joint 21 driven from rest, no friction: joint 21
+    accelerates as m_22 q''_2 = tau_2 (its own row with q''_1 = 0), not with the coupled
+    (M^-1 tau)_2 of a free mechanism."""
+    robot = robots["c"]
+    rig = Rig(robot, engine=engine, viscous=0.0, coulomb=0.0, stiction=0.0)
+    q0 = rig.q.copy()
+    rig.joint_limits = np.array([[0.0, q0[0]], [-1.0, 3.0]])
+    volts = np.array([5.0, 2.0])
+    tau = rig.N * rig.write_volts(volts) / rig.ktt  # the thesis's drive (Table 9), joint side
+    M = robot.reduced_inertia(q0) + rig.reflected[:, None] * np.eye(2)
+    n, t = 20, 20 / rig.sample_rate
+    rig.step(n)
+    held = 0.5 * tau[1] / M[1, 1] * t**2
+    coupled = 0.5 * np.linalg.solve(M, tau)[1] * t**2
+    assert rig.q[0] == q0[0] and rig.qd[0] == 0.0  # at its limit, at rest
+    assert abs(rig.q[1] - q0[1] - held) <= 0.02 * abs(held)
+    assert abs(held - coupled) > 0.2 * abs(held)  # the two differ: the check can tell them apart
