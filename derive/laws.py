@@ -349,9 +349,8 @@ def _rig_stop() -> Law:
     hits2, c0, c1 = _s("hits2 crossed0 crossed1")
     o, refl0, refl1, stuck0, stuck1 = _s("o0 o1 o2 o3"), *_s("refl0 refl1 stuck0 stuck1")
     m = (o[0] + refl0, o[1], o[2], o[3] + refl1)
-    r0, (p0, p1), (w0, w1), (out0, out1) = _range_steps((qa0, qa1), (va0, va1), m, (stuck0, stuck1), has,
-                                                         (lo0, lo1), (hi0, hi1), "")
-    r1 = ()
+    ranges, (p0, p1), (w0, w1), (out0, out1) = _range_steps((qa0, qa1), (va0, va1), m, (stuck0, stuck1), has,
+                                                             (lo0, lo1), (hi0, hi1), "")
     return Law(
         "rig_stop", "The stops after an RK4 substep: a substep that met the singularity stop (some stage inside "
         "the margin, or not finite) stays at its start and is handed to the contact (rig_impact, rig_slide, "
@@ -372,7 +371,7 @@ def _rig_stop() -> Law:
                (hits1, hits),
                (qa0, sp.Piecewise((qn0, _on(ok)), (q0, True))), (qa1, sp.Piecewise((qn1, _on(ok)), (q1, True))),
                (va0, sp.Piecewise((vn0, _on(ok)), (v0, True))), (va1, sp.Piecewise((vn1, _on(ok)), (v1, True))))
-        + r0 + r1
+        + ranges
         + ((hits2, hits1 + _flag(sp.Or(_on(out0), _on(out1)))), (c0, _crossed(w0, v0)), (c1, _crossed(w1, v1))),
         outputs=((p0, "angle after the stops (rad)"), (p1, ""), (w0, "rate after the stops (rad/s)"), (w1, ""),
                  (ps0, "the last pose known clear of the stop (rad)"), (ps1, ""), (hits2, "stop events"),
@@ -479,9 +478,8 @@ def _rig_settle() -> Law:
     g2, m0, m1, k2, ok2, k2d, d2, z0, z1, vn2, lam2, f0, f1, fine = _s("g2 m0 m1 k2 ok2 k2d d2 z0 z1 vn2 lam2 f0 f1 fine")
     qa0, qa1, va0, va1, ps0, ps1, hits2, c0, c1 = _s("qa0 qa1 va0 va1 ps0 ps1 hits2 crossed0 crossed1")
     mm, stuck0, stuck1 = _s("mm00 mm01 mm10 mm11"), *_s("stuck0 stuck1")
-    r0, (p0, p1), (w0r, w1r), (out0, out1) = _range_steps((qa0, qa1), (va0, va1), mm, (stuck0, stuck1), has,
-                                                           (lo0, lo1), (hi0, hi1), "r")
-    r1 = ()
+    ranges, (p0, p1), (w0r, w1r), (out0, out1) = _range_steps((qa0, qa1), (va0, va1), mm, (stuck0, stuck1), has,
+                                                               (lo0, lo1), (hi0, hi1), "r")
     return Law(
         "rig_settle", "The end of a substep along the stop: g evaluated where rig_slide arrived, a second step back "
         "onto the stop where it is still below the aim, the rate into the stop removed there (inelastic); where "
@@ -509,7 +507,7 @@ def _rig_settle() -> Law:
                (va0, sp.Piecewise((f0, _on(fine)), (0.0, True))), (va1, sp.Piecewise((f1, _on(fine)), (0.0, True))),
                (ps0, sp.Piecewise((q0, _on(fine) & (g >= margin)), (qs0, True))),
                (ps1, sp.Piecewise((q1, _on(fine) & (g >= margin)), (qs1, True))))
-        + r0 + r1
+        + ranges
         + ((hits2, hits + _flag(sp.Or(_on(hit), ~_on(fine), _on(out0), _on(out1)))), (c0, _crossed(w0r, v0)),
            (c1, _crossed(w1r, v1))),
         outputs=((p0, "angle after the contact (rad)"), (p1, ""), (w0r, "rate (rad/s)"), (w1r, ""),
