@@ -23,7 +23,7 @@ MODEL_TEMPLATES = (
     "c_header.h.j2", "c_source.c.j2", "header_comment.j2", "js_kinematics.js.j2", "laws.c.j2", "laws.py.j2", "loop.c.j2",
     "loop_abi.c.j2", "loop_abi.py.j2", "matlab_computed_torque.m.j2",
     "matlab_default_parameters.m.j2", "matlab_function.m.j2", "matlab_pid_step.m.j2", "numpy_module.py.j2",
-    "opcount.md.j2", "fullcoord_loop.c.j2", "viewer.html.j2", "regressor_lanes.c.j2", "lane_trig.c.j2",
+    "opcount.md.j2", "fullcoord_loop.c.j2", "viewer.html.j2", "regressor_lanes.c.j2", "lane_trig.c.j2", "batch_lanes.c.j2",
     "board_step.c.j2", "controllers.py.j2",
 )
 #: Files of the light top-level package the generated code is made from.
