@@ -421,14 +421,21 @@ class CBackend:
         cfn.restype = ctypes.c_long
         # Raw addresses (c_void_p) are much cheaper to pass than ctypes pointer objects.
         cfn.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * len(arrays) + [ctypes.c_double] * len(scalars) + [ctypes.c_void_p] * 2
+        # The kernel that also counts |first input| > L (Robot's degrees hint) on the groups it
+        # loads, so the input is read once; NumPy's max and min passes where there is none.
+        cfn_beyond = getattr(self._lib, f"fivebar_{self.model}_{name}_lanes_beyond", None)
+        if cfn_beyond is not None:
+            cfn_beyond.restype = ctypes.c_long
+            cfn_beyond.argtypes = cfn.argtypes + [ctypes.c_double, ctypes.c_void_p]
         n_arrays = len(arrays)
         sizes = [size for _, size in arrays]
         is_param = [n == "p" for n, _ in arrays]
         out_size = int(np.prod(out_shape))
 
         def call(*args, beyond=None):
-            """``(out, status)``; with ``beyond=L`` ``(out, status, any |first input| > L)``, that
-            test made per group on the threads (Robot's degrees hint, off the calling thread)."""
+            """``(out, status)``; with ``beyond=L`` ``(out, status, any |first input| > L, number of
+            failed states)``, that test made per group on the threads (Robot's degrees hint, off
+            the calling thread) and the count the kernels return (no pass over status)."""
             if len(args) != n_arrays + len(scalars):
                 raise TypeError(f"{name} takes {n_arrays + len(scalars)} arguments, got {len(args)}")
             arrs = [np.asarray(a, dtype=np.float64) for a in args[:n_arrays]]
@@ -455,17 +462,25 @@ class CBackend:
                 part = first[start * sizes[0]:stop * sizes[0]]
                 return bool(part.size) and bool(part.max() > beyond or part.min() < -beyond)
 
-            if count < THREADED_MIN_STATES:
-                cfn(count, *addrs, *scal, o_addr, s_addr)
-                return (out, status) if beyond is None else (out, status, over(0, count))
-
             def group(start, stop):  # a lane-aligned slice of the batch (ctypes releases the GIL)
-                cfn(stop - start, *(a if p else a + 8 * start * n for a, p, n in zip(addrs, is_param, sizes)), *scal,
-                    o_addr + 8 * start * out_size, s_addr + status.itemsize * start)
-                return beyond is not None and over(start, stop)
+                ptrs = [a if p else a + 8 * start * n for a, p, n in zip(addrs, is_param, sizes)]
+                outs = (o_addr + 8 * start * out_size, s_addr + status.itemsize * start)
+                if beyond is None:
+                    return cfn(stop - start, *ptrs, *scal, *outs), False
+                if cfn_beyond is None:
+                    return cfn(stop - start, *ptrs, *scal, *outs), over(start, stop)
+                far = ctypes.c_long(0)
+                failed = cfn_beyond(stop - start, *ptrs, *scal, *outs, beyond, ctypes.addressof(far))
+                return failed, far.value > 0
 
-            flags = run_groups(group, count, min_per_thread=THREADED_MIN_STATES // 2)
-            return (out, status) if beyond is None else (out, status, any(flags))
+            if count < THREADED_MIN_STATES:
+                failed, flag = group(0, count)
+                return (out, status) if beyond is None else (out, status, flag, failed)
+
+            results = run_groups(group, count, min_per_thread=THREADED_MIN_STATES // 2)
+            if beyond is None:
+                return out, status
+            return out, status, any(flag for _, flag in results), sum(failed for failed, _ in results)
 
         call.__name__ = name
         return call

@@ -448,11 +448,11 @@ class Robot:
             arrays = tuple(_states(v, 2, n, w, finite=False, hint=False) for v, (n, w) in zip(values, specs))
             if len(set(a.shape for a in arrays)) > 1:
                 validation.agree_states(self._backend.module.ARRAY_INPUTS["forward_dynamics"], arrays)
-            out, status, beyond = self._backend.function("forward_dynamics")(*arrays, self._p, *self._reduced_scalars(),
-                                                                             beyond=ANGLE_HINT_LIMIT)
+            out, status, beyond, failed = self._backend.function("forward_dynamics")(
+                *arrays, self._p, *self._reduced_scalars(), beyond=ANGLE_HINT_LIMIT)
             if beyond:
                 _angle_hint(arrays[0], "q", stacklevel=3)
-            if not status.any():
+            if not failed:  # (the kernels' count: no pass over status)
                 return out
             for a, (n, w) in zip(arrays, specs):
                 _states(a, 2, n, w, hint=False)  # (hinted above)

@@ -80,3 +80,22 @@ def test_the_first_failed_check_wins(robot):
     tau = np.zeros((3, 2))
     out, status, failed = _run(lanes, q, qd, tau, robot._p, robot.assembly, 1e-4)
     assert status.tolist() == [1, 4, 4] and failed == 3
+
+
+@pytest.mark.parametrize("n", [37, 5])
+def test_the_beyond_count_is_the_number_of_entries_of_q_beyond_the_limit(robot, n):
+    """The kernel's degrees-hint count (made on the groups it loads) against NumPy's, with
+    entries beyond in full and short groups, on either sign, and a NaN that does not count."""
+    backend = load_backend("c", robot.model)
+    fn = getattr(backend._lib, f"fivebar_{robot.model}_forward_dynamics_lanes_beyond")
+    fn.restype = ctypes.c_long
+    fn.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * 4 + [ctypes.c_double] * 2 + [ctypes.c_void_p] * 2 + \
+        [ctypes.c_double, ctypes.c_void_p]
+    q, qd, tau = (np.ascontiguousarray(a) for a in sample_states(robot, n, np.random.default_rng(5)))
+    q[n - 1, 1], q[0, 0], q[n // 2, 1], q[1, 1] = 40.0, -13.0, np.nan, 12.0
+    limit = 12.5
+    out, status, far = np.empty_like(q), np.empty(n, dtype=np.intc), ctypes.c_long(-1)
+    failed = fn(n, q.ctypes.data, qd.ctypes.data, tau.ctypes.data, robot._p.ctypes.data, robot.assembly, 1e-4,
+                out.ctypes.data, status.ctypes.data, limit, ctypes.addressof(far))
+    assert far.value == np.count_nonzero(np.abs(q[np.isfinite(q)]) > limit) == 2
+    assert failed == np.count_nonzero(status) >= 1  # (the NaN state)

@@ -30,7 +30,7 @@ def test_no_loop_entry_point_takes_more_than_five_arguments(variant):
     prefix = f"fivebar_{variant}_"
     for name in ABI.ENTRY_POINTS:
         assert prefix + name in found
-    loop = {k: v for k, v in found.items() if k != prefix + "forward_dynamics_lanes"}
+    loop = {k: v for k, v in found.items() if k not in (prefix + "forward_dynamics_lanes", prefix + "forward_dynamics_lanes_beyond")}
     assert max(loop.values()) <= 5, loop
     assert ABI.WIDEST_ENTRY_POINT == max(found[prefix + n] for n in ABI.ENTRY_POINTS)
 
