@@ -92,17 +92,18 @@ def batch() -> dict:
     res["identical_across_threads"] = outs["1"].tobytes() == outs["default"].tobytes()
     res["robot_overhead_over_kernel"] = round(res["robot_1_thread_ns"] / res["kernel_call_1_thread_ns"], 3)
     res["thread_speedup"] = round(res["robot_1_thread_ns"] / res["robot_default_threads_ns"], 2)
-    res["machine_two_thread_capacity"] = _two_thread_capacity(robot, q, qd, tau)
+    res["machine_two_thread_capacity"], bare = _two_thread_capacity(robot, q, qd, tau)
+    res["bare_kernel_1_thread_ns"] = round(bare / n * 1e9, 1)  # the lanes kernel alone, no Python around it
     res["target_ns"] = 12
     res["ok"] = res["robot_default_threads_ns"] <= 12 and res["identical_across_threads"]
     return res
 
 
-def _two_thread_capacity(robot, q, qd, tau) -> float:
+def _two_thread_capacity(robot, q, qd, tau) -> tuple:
     """What the machine gives two threads at this moment: the bare lanes kernel over the whole
     batch on one thread, against the same work twice over on two threads at once (no split,
     no pool, no Python between them), as 2 t1 / t2 -- 2.0 on two free cores, ~1.0 when the
-    other core is taken. thread_speedup is to be read against it."""
+    other core is taken. thread_speedup is to be read against it. Returns (that ratio, t1 in s)."""
     import ctypes
     import threading
     n = len(q)
@@ -127,7 +128,7 @@ def _two_thread_capacity(robot, q, qd, tau) -> float:
     for _ in range(3):
         one_t.append(_best_of(lambda: work(0), 5))
         two_t.append(_best_of(two, 5))
-    return round(2 * min(one_t) / min(two_t), 2)
+    return round(2 * min(one_t) / min(two_t), 2), min(one_t)
 
 
 def rig_threads() -> dict:
