@@ -68,6 +68,10 @@ def _states(n, seed=0):
     return robot, q, rng.normal(size=q.shape), 0.01 * rng.normal(size=q.shape)
 
 
+#: Calls per best-of in batch() (five rounds, interleaved).
+REPEAT = 20
+
+
 def batch() -> dict:
     """ns/state of Robot.forward_dynamics on 10^5 states: the raw kernel call, and the Robot
     method on 1 thread and on the default count, interleaved; the bytes compared."""
@@ -79,13 +83,15 @@ def batch() -> dict:
     from fivebar.runtime.threads import thread_count
     res["threads_default"] = thread_count()
     kernel, one, default, outs = [], [], [], {}
-    for _ in range(3):
+    # Best of 5 x 20 (a call is ~2 ms): on a shared VM the second core is free only at
+    # moments, and 3 x 5 samples often caught none (two threads then measured as one).
+    for _ in range(5):
         os.environ["FIVEBAR_THREADS"] = "1"
-        kernel.append(_best_of(lambda: fn(q, qd, tau, robot._p, *scal), 5))
-        one.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), 5))
+        kernel.append(_best_of(lambda: fn(q, qd, tau, robot._p, *scal), REPEAT))
+        one.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), REPEAT))
         outs["1"] = robot.forward_dynamics(q, qd, tau)
         del os.environ["FIVEBAR_THREADS"]
-        default.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), 5))
+        default.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), REPEAT))
         outs["default"] = robot.forward_dynamics(q, qd, tau)
     res.update(kernel_call_1_thread_ns=round(min(kernel) / n * 1e9, 1), robot_1_thread_ns=round(min(one) / n * 1e9, 1),
                robot_default_threads_ns=round(min(default) / n * 1e9, 1), load_after=_load())
@@ -125,9 +131,9 @@ def _two_thread_capacity(robot, q, qd, tau) -> tuple:
         t.join()
 
     one_t, two_t = [], []
-    for _ in range(3):
-        one_t.append(_best_of(lambda: work(0), 5))
-        two_t.append(_best_of(two, 5))
+    for _ in range(5):
+        one_t.append(_best_of(lambda: work(0), REPEAT))
+        two_t.append(_best_of(two, REPEAT))
     return round(2 * min(one_t) / min(two_t), 2), min(one_t)
 
 
