@@ -68,6 +68,10 @@ def _states(n, seed=0):
     return robot, q, rng.normal(size=q.shape), 0.01 * rng.normal(size=q.shape)
 
 
+#: Calls per best-of in batch() (five rounds, interleaved).
+REPEAT = 20
+
+
 def batch() -> dict:
     """ns/state of Robot.forward_dynamics on 10^5 states: the raw kernel call, and the Robot
     method on 1 thread and on the default count, interleaved; the bytes compared."""
@@ -79,30 +83,33 @@ def batch() -> dict:
     from fivebar.runtime.threads import thread_count
     res["threads_default"] = thread_count()
     kernel, one, default, outs = [], [], [], {}
-    for _ in range(3):
+    # Best of 5 x 20 (a call is ~2 ms): on a shared VM the second core is free only at
+    # moments, and 3 x 5 samples often caught none (two threads then measured as one).
+    for _ in range(5):
         os.environ["FIVEBAR_THREADS"] = "1"
-        kernel.append(_best_of(lambda: fn(q, qd, tau, robot._p, *scal), 5))
-        one.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), 5))
+        kernel.append(_best_of(lambda: fn(q, qd, tau, robot._p, *scal), REPEAT))
+        one.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), REPEAT))
         outs["1"] = robot.forward_dynamics(q, qd, tau)
         del os.environ["FIVEBAR_THREADS"]
-        default.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), 5))
+        default.append(_best_of(lambda: robot.forward_dynamics(q, qd, tau), REPEAT))
         outs["default"] = robot.forward_dynamics(q, qd, tau)
     res.update(kernel_call_1_thread_ns=round(min(kernel) / n * 1e9, 1), robot_1_thread_ns=round(min(one) / n * 1e9, 1),
                robot_default_threads_ns=round(min(default) / n * 1e9, 1), load_after=_load())
     res["identical_across_threads"] = outs["1"].tobytes() == outs["default"].tobytes()
     res["robot_overhead_over_kernel"] = round(res["robot_1_thread_ns"] / res["kernel_call_1_thread_ns"], 3)
     res["thread_speedup"] = round(res["robot_1_thread_ns"] / res["robot_default_threads_ns"], 2)
-    res["machine_two_thread_capacity"] = _two_thread_capacity(robot, q, qd, tau)
+    res["machine_two_thread_capacity"], bare = _two_thread_capacity(robot, q, qd, tau)
+    res["bare_kernel_1_thread_ns"] = round(bare / n * 1e9, 1)  # the lanes kernel alone, no Python around it
     res["target_ns"] = 12
     res["ok"] = res["robot_default_threads_ns"] <= 12 and res["identical_across_threads"]
     return res
 
 
-def _two_thread_capacity(robot, q, qd, tau) -> float:
+def _two_thread_capacity(robot, q, qd, tau) -> tuple:
     """What the machine gives two threads at this moment: the bare lanes kernel over the whole
     batch on one thread, against the same work twice over on two threads at once (no split,
     no pool, no Python between them), as 2 t1 / t2 -- 2.0 on two free cores, ~1.0 when the
-    other core is taken. thread_speedup is to be read against it."""
+    other core is taken. thread_speedup is to be read against it. Returns (that ratio, t1 in s)."""
     import ctypes
     import threading
     n = len(q)
@@ -124,10 +131,10 @@ def _two_thread_capacity(robot, q, qd, tau) -> float:
         t.join()
 
     one_t, two_t = [], []
-    for _ in range(3):
-        one_t.append(_best_of(lambda: work(0), 5))
-        two_t.append(_best_of(two, 5))
-    return round(2 * min(one_t) / min(two_t), 2)
+    for _ in range(5):
+        one_t.append(_best_of(lambda: work(0), REPEAT))
+        two_t.append(_best_of(two, REPEAT))
+    return round(2 * min(one_t) / min(two_t), 2), min(one_t)
 
 
 def rig_threads() -> dict:
