@@ -1,6 +1,6 @@
 """`make regenerate`: derive every model variant and write generated/.
 
-    python -m fivebar.derive.regenerate [--out DIR] [--check] [--quiet]
+    python -m fivebar.derive.regenerate [--out DIR] [--check] [--quiet] [--jobs N]
 
 Writes, per variant, ``<variant>_model.py`` (NumPy), ``<variant>_model.c`` and
 ``<variant>_model.h`` (C99), ``<variant>_loop.c`` (the closed loop), ``matlab/<variant>_<function>.m``
@@ -12,20 +12,31 @@ depend on it) and ``MANIFEST.json`` (per file its SHA-256 and the hash of its in
 independent of the hash seed: nothing iterates a set unsorted. ``--check`` writes nothing
 and exits 1 when a file in the output folder differs from a fresh regeneration (``make
 check-generated``).
+
+The variants are derived in parallel, one worker process each (``--jobs``, or
+FIVEBAR_REGEN_JOBS; 1 derives everything in this process): the same bytes either way.
+Nothing derived is cached between runs, so ``--check`` always derives from scratch.
 """
 from __future__ import annotations
 
 import argparse
 import hashlib
 import json
+import multiprocessing
+import os
+import pickle
 import sys
 import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import sympy as sp
 
 from fivebar.contract import DEFAULT_SINGULAR_TOL, PARAMETER_ORDER, RUN_STATUS, SINGULAR_TOL_MIN
 from fivebar.description import default_description_path, load_description
+from fivebar.errors import FivebarError
 from fivebar.provenance import MANIFEST_NAME, input_files, inputs_hash
 
 from .baseline import BASELINE_COMMIT, BEFORE_STAGING
@@ -63,14 +74,34 @@ def _extension_function(variant: str):
     return compile_module([spec])
 
 
-def generate(quiet: bool = False) -> dict[str, str]:
-    """Derive all variants; return {file name: contents}."""
-    start = time.perf_counter()
+class RegenerationError(FivebarError):
+    """A regeneration could not run: a bad job count, or a worker process that failed
+    (its exception's type and message, and the variant it was deriving)."""
+
+
+def _jobs(jobs: int | None) -> int:
+    """Worker processes: ``jobs``, else $FIVEBAR_REGEN_JOBS, else one per variant up to the
+    CPU count. 1: everything in this process, in the order of VARIANTS."""
+    if jobs is None:
+        text = os.environ.get("FIVEBAR_REGEN_JOBS", "").strip()
+        if not text:
+            return min(len(VARIANTS), os.cpu_count() or 1)
+        try:
+            jobs = int(text)
+        except ValueError:
+            raise RegenerationError(f"FIVEBAR_REGEN_JOBS={text!r}: expected a whole number >= 1 "
+                                    "(1: no worker processes)") from None
+    if jobs < 1:
+        raise RegenerationError(f"jobs={jobs}: expected a whole number >= 1 (1: no worker processes)")
+    return min(jobs, len(VARIANTS))
+
+
+def _common() -> dict:
+    """The template data every generated file shares: the inputs and their hash, the
+    contract's names and codes, the laws printed in every language."""
     files = input_files()
-    digest = inputs_hash(files)
-    params = load_description()  # only for the MATLAB default-parameters function
-    common = {
-        "inputs_hash": digest,
+    return {
+        "inputs_hash": inputs_hash(files),
         "inputs": [{"name": n, "sha256": hashlib.sha256(Path(p).read_bytes()).hexdigest()} for n, p in files],
         "sympy_version": sp.__version__,
         "parameter_names": list(PARAMETER_ORDER),
@@ -81,51 +112,60 @@ def generate(quiet: bool = False) -> dict[str, str]:
         "laws": [law_data(law) for law in LAWS + controller_laws()],
         "rk4_nodes": [repr(float(c)) for c in RK4_NODES],
     }
+
+
+def _variant_files(variant: str, common: dict, params, quiet: bool, start: float):
+    """Everything generated for one model variant: ({file name: text}, op-count rows,
+    the summary of its hoisted constants). Independent of the other variants."""
     out: dict[str, str] = {}
-    rows = []
-    summary = []
-    for variant in VARIANTS:
-        _progress(quiet, start, f"deriving the {variant} model")
-        specs = model_functions(variant)
-        _progress(quiet, start, f"common subexpressions over {len(specs)} functions")
-        compiled = compile_module(specs)
-        prefix = f"{PREFIX}_{variant}"
-        fdata = [function_data(cf, prefix) for cf in compiled]
-        rows += [{"variant": variant, "name": f["name"], "before": f["ops_before"], "after": f["ops_after"],
-                  "steps": len(f["steps"]),
-                  "old_before": BEFORE_STAGING.get((variant, f["name"]), ("-",) * 3)[0],
-                  "old_after": BEFORE_STAGING.get((variant, f["name"]), ("-",) * 3)[1]} for f in fdata]
-        base = f"{variant}_model"
-        title = f"fivebar {variant} five-bar model"
-        extended = extended_data(extended_parameters(variant), len(PARAMETER_ORDER))
-        summary.append(f"{variant}: {len(extended)} constants")
-        data = dict(common, variant=variant, functions=fdata, prefix=prefix, title=title, extended=extended,
-                    n_extended=len(PARAMETER_ORDER) + len(extended),
-                    used_parameters=[{"name": n, "index": k} for k, n in enumerate(PARAMETER_ORDER)
-                                     if any(n in c["uses"] for c in extended)])
-        _progress(quiet, start, f"printing {base}.py, {base}.c, {base}.h")
-        out[f"{base}.py"] = render("numpy_module.py.j2", lead="#", **data)
-        out[f"{base}.h"] = render("c_header.h.j2", lead="//", guard=f"{prefix.upper()}_MODEL_H", **data)
-        out[f"{base}.c"] = render("c_source.c.j2", lead="//", header_name=f"{base}.h", **data)
-        # The closed loop (RK4, rig, controllers) over this variant's kernels, one translation unit.
-        out[f"{variant}_loop.c"] = render("loop.c.j2", lead="//", model_c=f"{base}.c", abi=abi_data(prefix),
-                                          rig=rig_data(prefix), ctrls=controllers_data(), **dict(data, title=f"fivebar {variant} closed loop"))
-        _progress(quiet, start, f"printing matlab/{variant}_*.m")
-        matlab_common = dict(common, default_parameters=[repr(v) for v in params.vector()],
-                             default_source=f"robots/{default_description_path().name}")
-        extension = _extension_function(variant)
-        out.update(matlab_files(compiled + extension, variant, matlab_common, render, params,
-                                DEFAULT_SINGULAR_TOL, SINGULAR_TOL_MIN))
-        _progress(quiet, start, f"the {variant} identification model ({variant}_regressor.*)")
-        out.update(regressor_files(variant, common, params, DEFAULT_SINGULAR_TOL))
-        # The full-coordinate constrained model (the crossing of the parallel singularity, issue 18).
-        _progress(quiet, start, f"full-coordinate model {variant}_fullcoord.*")
-        full_files, full_rows = fullcoord_files(variant, common, render, len(PARAMETER_ORDER), DEFAULT_SINGULAR_TOL,
-                                                params.assembly)
-        out.update(full_files)
-        rows += full_rows
-        _progress(quiet, start, f"printing js/{variant}_kinematics.js")
-        out.update(javascript_files(compiled, extension, variant, common, render))
+    _progress(quiet, start, f"deriving the {variant} model")
+    specs = model_functions(variant)
+    _progress(quiet, start, f"{variant}: common subexpressions over {len(specs)} functions")
+    compiled = compile_module(specs)
+    prefix = f"{PREFIX}_{variant}"
+    fdata = [function_data(cf, prefix) for cf in compiled]
+    rows = [{"variant": variant, "name": f["name"], "before": f["ops_before"], "after": f["ops_after"],
+             "steps": len(f["steps"]),
+             "old_before": BEFORE_STAGING.get((variant, f["name"]), ("-",) * 3)[0],
+             "old_after": BEFORE_STAGING.get((variant, f["name"]), ("-",) * 3)[1]} for f in fdata]
+    base = f"{variant}_model"
+    title = f"fivebar {variant} five-bar model"
+    extended = extended_data(extended_parameters(variant), len(PARAMETER_ORDER))
+    summary = f"{variant}: {len(extended)} constants"
+    data = dict(common, variant=variant, functions=fdata, prefix=prefix, title=title, extended=extended,
+                n_extended=len(PARAMETER_ORDER) + len(extended),
+                used_parameters=[{"name": n, "index": k} for k, n in enumerate(PARAMETER_ORDER)
+                                 if any(n in c["uses"] for c in extended)])
+    _progress(quiet, start, f"printing {base}.py, {base}.c, {base}.h")
+    out[f"{base}.py"] = render("numpy_module.py.j2", lead="#", **data)
+    out[f"{base}.h"] = render("c_header.h.j2", lead="//", guard=f"{prefix.upper()}_MODEL_H", **data)
+    out[f"{base}.c"] = render("c_source.c.j2", lead="//", header_name=f"{base}.h", **data)
+    # The closed loop (RK4, rig, controllers) over this variant's kernels, one translation unit.
+    out[f"{variant}_loop.c"] = render("loop.c.j2", lead="//", model_c=f"{base}.c", abi=abi_data(prefix),
+                                      rig=rig_data(prefix), ctrls=controllers_data(), **dict(data, title=f"fivebar {variant} closed loop"))
+    _progress(quiet, start, f"printing matlab/{variant}_*.m")
+    matlab_common = dict(common, default_parameters=[repr(v) for v in params.vector()],
+                         default_source=f"robots/{default_description_path().name}")
+    extension = _extension_function(variant)
+    out.update(matlab_files(compiled + extension, variant, matlab_common, render, params,
+                            DEFAULT_SINGULAR_TOL, SINGULAR_TOL_MIN))
+    _progress(quiet, start, f"the {variant} identification model ({variant}_regressor.*)")
+    out.update(regressor_files(variant, common, params, DEFAULT_SINGULAR_TOL))
+    # The full-coordinate constrained model (the crossing of the parallel singularity, issue 18).
+    _progress(quiet, start, f"full-coordinate model {variant}_fullcoord.*")
+    full_files, full_rows = fullcoord_files(variant, common, render, len(PARAMETER_ORDER), DEFAULT_SINGULAR_TOL,
+                                            params.assembly)
+    out.update(full_files)
+    rows += full_rows
+    _progress(quiet, start, f"printing js/{variant}_kinematics.js")
+    out.update(javascript_files(compiled, extension, variant, common, render))
+    _progress(quiet, start, f"{variant}: {len(out)} files")
+    return out, rows, summary
+
+
+def _shared_files(common: dict) -> dict[str, str]:
+    """The files common to every variant (the viewer page, the loop's Python interfaces)."""
+    out = {}
     # The viewer page's skeleton: `fivebar view` inlines a variant's kinematics and the data.
     out["js/viewer.html"] = render("viewer.html.j2", lead=" ", variant="any (fivebar view inlines the robot's)",
                                    title="fivebar viewer page", **common)
@@ -136,12 +176,76 @@ def generate(quiet: bool = False) -> dict[str, str]:
     out["loop_abi.py"] = render("loop_abi.py.j2", lead="#", abi=abi_data("{prefix}"),
                                 **dict(common, variant="all", title="fivebar closed-loop interface"))
     out.update(fullcoord_abi_file(common, render))
+    return out
+
+
+def _variant_worker(variant: str, common: dict, params, quiet: bool, start: float):
+    """:func:`_variant_files` in a worker process. An exception that cannot travel back to
+    the parent (not picklable) is replaced by a RegenerationError with its type and message."""
+    try:
+        return _variant_files(variant, common, params, quiet, start)
+    except Exception as exc:
+        try:
+            pickle.loads(pickle.dumps(exc))
+        except Exception:
+            raise RegenerationError(f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}") from None
+        raise
+
+
+def _pool_context():
+    """Fork where the platform has it: the workers inherit SymPy and the derivation already
+    imported (and the laws printed) instead of importing them again."""
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("fork" if "fork" in methods else None)
+
+
+def _result(future, variant: str):
+    """A worker's result; its failure re-raised here, naming the variant."""
+    try:
+        return future.result()
+    except BrokenProcessPool as exc:
+        raise RegenerationError(f"the worker deriving the {variant} variant died ({exc}); "
+                                "FIVEBAR_REGEN_JOBS=1 derives in this process") from None
+    except Exception as exc:
+        print(f"regenerate: deriving the {variant} variant failed: {type(exc).__name__}: {exc}",
+              file=sys.stderr, flush=True)
+        raise
+
+
+def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
+    """Derive all variants; return {file name: contents}.
+
+    The variants are independent: with ``jobs`` > 1 (default: :func:`_jobs`) each is
+    derived in a worker process, forked after the imports, while this process renders the
+    files all variants share. The result is assembled in the order of VARIANTS whatever
+    order the workers finish in, and is the same, byte for byte, as with ``jobs=1``
+    (tests/test_codegen.py).
+    """
+    start = time.perf_counter()
+    jobs = _jobs(jobs)
+    common = _common()
+    params = load_description()  # only for the MATLAB default-parameters function
+    if jobs == 1:
+        per_variant = [_variant_files(v, common, params, quiet, start) for v in VARIANTS]
+        shared = _shared_files(common)
+    else:
+        _progress(quiet, start, f"{len(VARIANTS)} variants in {jobs} worker processes")
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=_pool_context()) as pool:
+            futures = [pool.submit(_variant_worker, v, common, params, quiet, start) for v in VARIANTS]
+            shared = _shared_files(common)
+            per_variant = [_result(f, v) for f, v in zip(futures, VARIANTS)]
+    out: dict[str, str] = {}
+    for files, _, _ in per_variant:
+        out.update(files)
+    out.update(shared)
+    rows = [row for _, variant_rows, _ in per_variant for row in variant_rows]
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
-                               extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",
+                               extended_summary="Hoisted parameter constants per robot: "
+                               + "; ".join(s for _, _, s in per_variant) + ".",
                                **common)
     out["default_parameters.json"] = _default_parameters()
-    out[MANIFEST_NAME] = _manifest(out, digest)
+    out[MANIFEST_NAME] = _manifest(out, common["inputs_hash"])
     _progress(quiet, start, "done")
     return out
 
@@ -181,8 +285,15 @@ def main(argv=None) -> int:
                         help="output folder (default: the package's generated/)")
     parser.add_argument("--check", action="store_true", help="compare instead of writing; exit 1 when stale")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="worker processes (default: $FIVEBAR_REGEN_JOBS, else one per variant up to the CPUs; "
+                             "1: none)")
     args = parser.parse_args(argv)
-    files = generate(quiet=args.quiet)
+    try:
+        files = generate(quiet=args.quiet, jobs=args.jobs)
+    except RegenerationError as exc:
+        print(f"regenerate: {exc}", file=sys.stderr)
+        return 2
     return write_or_check({args.out / n: t for n, t in files.items()}, args.check,
                           "run `make regenerate` and commit generated/", quiet=args.quiet)
 

@@ -24,11 +24,13 @@ needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler 
 
 def test_generation_is_deterministic_under_any_hash_seed(tmp_path):
     """`make regenerate` into two folders under PYTHONHASHSEED=1 and =2: the same bytes, and
-    the same as the committed generated/ (one interpreter each: no re-execution)."""
+    the same as the committed generated/ (one interpreter each: no re-execution). The first
+    derives in one process (FIVEBAR_REGEN_JOBS=1), the second in a worker process per
+    variant: the parallel regeneration writes the same bytes as the sequential one."""
     outs = []
-    for seed in ("1", "2"):
+    for seed, jobs in (("1", "1"), ("2", "2")):
         out = tmp_path / f"seed{seed}"
-        env = dict(os.environ, PYTHONHASHSEED=seed)
+        env = dict(os.environ, PYTHONHASHSEED=seed, FIVEBAR_REGEN_JOBS=jobs)
         subprocess.run([sys.executable, "-m", "fivebar.derive.regenerate", "--quiet", "--out", str(out)],
                        env=env, check=True, capture_output=True, text=True)
         outs.append(out)

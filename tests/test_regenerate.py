@@ -1,0 +1,65 @@
+"""`make regenerate`'s driver: the job count, and a worker's failure reaching the caller.
+
+The byte-identity of one and two jobs is asserted by
+tests/test_codegen.py::test_generation_is_deterministic_under_any_hash_seed, which shares its
+two regenerations with the hash-seed check. Here the per-variant work is replaced by stubs
+(forked workers inherit the patch), so no derivation runs.
+"""
+import pytest
+
+from fivebar.derive import regenerate
+from fivebar.derive.dynamics import VARIANTS
+from fivebar.errors import FivebarError
+
+
+def _stub(fail_variant, exc):
+    def variant_files(variant, common, params, quiet, start):
+        if variant == fail_variant:
+            raise exc
+        return {f"{variant}.txt": variant}, [], f"{variant}: 0 constants"
+    return variant_files
+
+
+@pytest.mark.parametrize("value, message", [("0", "jobs=0"), ("two", "FIVEBAR_REGEN_JOBS='two'")])
+def test_bad_job_count_is_a_typed_error(monkeypatch, value, message):
+    monkeypatch.setenv("FIVEBAR_REGEN_JOBS", value)
+    with pytest.raises(regenerate.RegenerationError, match=message) as info:
+        regenerate.generate(quiet=True)
+    assert isinstance(info.value, FivebarError) and "whole number >= 1" in str(info.value)
+
+
+def test_job_count_defaults_and_caps(monkeypatch):
+    monkeypatch.delenv("FIVEBAR_REGEN_JOBS", raising=False)
+    assert 1 <= regenerate._jobs(None) <= len(VARIANTS)
+    assert regenerate._jobs(64) == len(VARIANTS)  # no idle workers
+    monkeypatch.setenv("FIVEBAR_REGEN_JOBS", "1")
+    assert regenerate._jobs(None) == 1
+    assert regenerate._jobs(2) == 2  # an explicit count wins over the environment
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_a_failing_variant_raises_its_own_error(monkeypatch, capsys, jobs):
+    """The exception raised while deriving one variant reaches the caller with its type and
+    message, from the worker process as from this one."""
+    monkeypatch.setattr(regenerate, "_variant_files", _stub(VARIANTS[-1], ValueError("closure lost in stage r13x")))
+    with pytest.raises(ValueError, match="closure lost in stage r13x"):
+        regenerate.generate(quiet=True, jobs=jobs)
+    if jobs == 2:
+        assert f"deriving the {VARIANTS[-1]} variant failed: ValueError: closure lost" in capsys.readouterr().err
+
+
+def test_an_unpicklable_worker_error_keeps_its_type_and_message(monkeypatch):
+    class LocalError(Exception):  # a local class cannot be pickled back to the parent
+        pass
+    monkeypatch.setattr(regenerate, "_variant_files", _stub(VARIANTS[0], LocalError("bad guard on det_jp")))
+    with pytest.raises(regenerate.RegenerationError, match="LocalError: bad guard on det_jp"):
+        regenerate.generate(quiet=True, jobs=2)
+
+
+def test_files_assemble_in_variant_order_whatever_the_job_count(monkeypatch):
+    monkeypatch.setattr(regenerate, "_variant_files", _stub(None, None))
+    one = regenerate.generate(quiet=True, jobs=1)
+    two = regenerate.generate(quiet=True, jobs=2)
+    assert one == two and list(one) == list(two)
+    assert [f"{v}.txt" for v in VARIANTS] == [n for n in one if n.endswith(".txt")]
+    assert "; ".join(f"{v}: 0 constants" for v in VARIANTS) in one["opcount.md"]
