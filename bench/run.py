@@ -198,12 +198,33 @@ def operations():
 
 @benchmark
 def regenerate():
-    """Wall time of a full regeneration into a scratch folder (best of 3)."""
-    def once():
+    """Wall time of a full regeneration into a scratch folder (best of 3), with the default
+    worker processes (one per variant on the 2 cores) and with FIVEBAR_REGEN_JOBS=1; the CPU
+    seconds (user + system, the workers included) of each best run: on a shared machine the
+    wall time moves with the load, the CPU time much less, and the ratio of the two runs
+    says what the workers gave."""
+    import resource
+
+    def once(jobs):
+        env = dict(os.environ) if jobs is None else dict(os.environ, FIVEBAR_REGEN_JOBS=str(jobs))
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t = time.perf_counter()
         with tempfile.TemporaryDirectory() as out:
-            subprocess.run([sys.executable, "-m", "fivebar.derive.regenerate", "--out", out, "--quiet"], check=True)
-    seconds = _best_of(once, 3)
-    return {"seconds": round(seconds, 2), "target_seconds": 5, "ok": seconds <= 5}
+            subprocess.run([sys.executable, "-m", "fivebar.derive.regenerate", "--out", out, "--quiet"],
+                           check=True, env=env)
+        wall = time.perf_counter() - t
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        return wall, cpu
+
+    def best(jobs):
+        return min(once(jobs) for _ in range(3))
+
+    seconds, cpu = best(None)
+    seconds_1, cpu_1 = best(1)
+    return {"seconds": round(seconds, 2), "cpu_seconds": round(cpu, 2),
+            "one_job_seconds": round(seconds_1, 2), "one_job_cpu_seconds": round(cpu_1, 2),
+            "speedup_over_one_job": round(seconds_1 / seconds, 2), "target_seconds": 5, "ok": seconds <= 5}
 
 
 @benchmark

@@ -21,7 +21,7 @@ from sympy.printing.numpy import NumPyPrinter
 from .functions import FunctionSpec
 from .kinematics import STATUS
 
-__all__ = ["CompiledFunction", "compile_module", "function_data", "extended_data", "render", "count_operations"]
+__all__ = ["CompiledFunction", "SharedTermOrder", "compile_module", "function_data", "extended_data", "render", "count_operations"]
 
 
 @dataclass
@@ -48,7 +48,13 @@ class CompiledFunction:
 
 def count_operations(exprs) -> int:
     """Arithmetic and function operations in ``exprs`` (SymPy's count_ops)."""
-    return int(sum(sp.count_ops(e) for e in exprs))
+    return int(sum(_count_ops(e) for e in exprs))
+
+
+@lru_cache(maxsize=None)
+def _count_ops(expr) -> int:
+    # Cached: the functions of a module count the same stages again and again.
+    return sp.count_ops(expr)
 
 
 def compile_module(specs: list[FunctionSpec]) -> list[CompiledFunction]:
@@ -153,7 +159,24 @@ def small_integer_power(printer, expr, one: str = "1") -> str | None:
     return None
 
 
-class _CPrinter(C99CodePrinter):
+@lru_cache(maxsize=None)
+def _ordered_terms(expr, order) -> tuple:
+    return tuple(expr.as_ordered_terms(order=order))
+
+
+class SharedTermOrder:
+    """Printer mixin: the printed order of a sum's terms, sorted once per expression for
+    every printer (C, NumPy, MATLAB, JavaScript print the same expressions; the sort is
+    SymPy's own, so the output is the same as without the mixin)."""
+
+    def _as_ordered_terms(self, expr, order=None):
+        order = order or self.order
+        if order in ("old", "none"):
+            return super()._as_ordered_terms(expr, order=order)
+        return list(_ordered_terms(expr, order))
+
+
+class _CPrinter(SharedTermOrder, C99CodePrinter):
     """C99 with small integer powers as products (exact, and no call to pow)."""
 
     def _print_Pow(self, expr):
@@ -164,7 +187,7 @@ class _CPrinter(C99CodePrinter):
         return f"((double)(({a}) > 0) - (double)(({a}) < 0))"
 
 
-class _NumPyPrinter(NumPyPrinter):
+class _NumPyPrinter(SharedTermOrder, NumPyPrinter):
     """NumPy with ``np.`` as the module name."""
 
     def __init__(self):

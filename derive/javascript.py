@@ -36,7 +36,7 @@ from functools import lru_cache
 import sympy as sp
 from sympy.printing.jscode import JavascriptCodePrinter
 
-from .codegen import CompiledFunction, compile_module, small_integer_power
+from .codegen import CompiledFunction, SharedTermOrder, compile_module, small_integer_power
 from .functions import ASSEMBLY, Q, W1, W2, X, FunctionSpec
 from .kinematics import STATUS, Stage, closure_point_stages, inverse_kinematics_stages
 from .symbols import psi11, psi12, psi21, psi22
@@ -57,7 +57,7 @@ await arguments eval undefined NaN Infinity Math out status p pk k isFinite
 """.split())
 
 
-class JavascriptPrinter(JavascriptCodePrinter):
+class JavascriptPrinter(SharedTermOrder, JavascriptCodePrinter):
     """JavaScript for scalar expressions, small integer powers as products.
 
     Products are exact and match the C printer's and NumPy's ``x**2`` (which squares);

@@ -34,10 +34,11 @@ entries), so a new function or a new stage needs nothing here. Conventions of th
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 
 from sympy.printing.octave import OctaveCodePrinter
 
-from .codegen import CompiledFunction, small_integer_power
+from .codegen import CompiledFunction, SharedTermOrder, small_integer_power
 from .kinematics import STATUS
 from .laws import LAWS, law_data
 
@@ -55,7 +56,7 @@ int32 nargin nargout numel double isfinite any all eye inf nan out status p pk p
 """.split())
 
 
-class MatlabPrinter(OctaveCodePrinter):
+class MatlabPrinter(SharedTermOrder, OctaveCodePrinter):
     """Octave/MATLAB code for scalar expressions, small integer powers as products.
 
     Products are exact and match the C printer's (and NumPy's ``x**2``, which squares).
@@ -65,8 +66,10 @@ class MatlabPrinter(OctaveCodePrinter):
         return small_integer_power(self, expr) or super()._print_Pow(expr)
 
 
+@lru_cache(maxsize=None)
 def matlab_code(expr) -> str:
-    """``expr`` as a MATLAB expression (scalars only)."""
+    """``expr`` as a MATLAB expression (scalars only). Cached: the model, identification and
+    full-coordinate functions print the same stages."""
     return MatlabPrinter().doprint(expr)
 
 

@@ -43,6 +43,7 @@ same way with Gamma' = -J_p^-1 (J_a' + J_p' Gamma).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy as sp
 
@@ -202,8 +203,10 @@ class Reduced:
     constraint_jacobian: sp.Matrix
 
 
+@lru_cache(maxsize=None)
 def reduced_model(variant: str = "physical") -> Reduced:
-    """Reduce the full model of ``variant`` to the active coordinates, staged."""
+    """Reduce the full model of ``variant`` to the active coordinates, staged (once per
+    variant: the model and the identification module both start from it)."""
     full = full_model(variant)
     J = constraint_jacobian()  # 2x4, columns [psi11, psi21, psi12, psi22]
     # J' = sum_k dJ/dq~_k q~'_k, taken before the trig rewrite.

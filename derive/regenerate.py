@@ -13,8 +13,8 @@ independent of the hash seed: nothing iterates a set unsorted. ``--check`` write
 and exits 1 when a file in the output folder differs from a fresh regeneration (``make
 check-generated``).
 
-The variants are derived in parallel, one worker process each (``--jobs``, or
-FIVEBAR_REGEN_JOBS; 1 derives everything in this process): the same bytes either way.
+The variants are derived in parallel, one process each (``--jobs``, or FIVEBAR_REGEN_JOBS;
+1 derives everything in this process): the same bytes either way.
 Nothing derived is cached between runs, so ``--check`` always derives from scratch.
 """
 from __future__ import annotations
@@ -80,8 +80,9 @@ class RegenerationError(FivebarError):
 
 
 def _jobs(jobs: int | None) -> int:
-    """Worker processes: ``jobs``, else $FIVEBAR_REGEN_JOBS, else one per variant up to the
-    CPU count. 1: everything in this process, in the order of VARIANTS."""
+    """Processes deriving variants (this one included): ``jobs``, else $FIVEBAR_REGEN_JOBS,
+    else one per variant up to the CPU count. 1: everything in this process, in the order
+    of VARIANTS."""
     if jobs is None:
         text = os.environ.get("FIVEBAR_REGEN_JOBS", "").strip()
         if not text:
@@ -215,11 +216,11 @@ def _result(future, variant: str):
 def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
     """Derive all variants; return {file name: contents}.
 
-    The variants are independent: with ``jobs`` > 1 (default: :func:`_jobs`) each is
-    derived in a worker process, forked after the imports, while this process renders the
-    files all variants share. The result is assembled in the order of VARIANTS whatever
-    order the workers finish in, and is the same, byte for byte, as with ``jobs=1``
-    (tests/test_codegen.py).
+    The variants are independent: with ``jobs`` > 1 (processes, this one included; default:
+    :func:`_jobs`) this process derives the first variant and then renders the files all
+    variants share while worker processes, forked after the imports and the laws, derive
+    the others. The result is assembled in the order of VARIANTS whoever finishes first,
+    and is the same, byte for byte, as with ``jobs=1`` (tests/test_codegen.py).
     """
     start = time.perf_counter()
     jobs = _jobs(jobs)
@@ -229,11 +230,14 @@ def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
         per_variant = [_variant_files(v, common, params, quiet, start) for v in VARIANTS]
         shared = _shared_files(common)
     else:
-        _progress(quiet, start, f"{len(VARIANTS)} variants in {jobs} worker processes")
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=_pool_context()) as pool:
-            futures = [pool.submit(_variant_worker, v, common, params, quiet, start) for v in VARIANTS]
+        here, *elsewhere = VARIANTS
+        _progress(quiet, start, f"{len(VARIANTS)} variants in {jobs} processes: {here} here, "
+                                f"{', '.join(elsewhere)} in {jobs - 1} worker{'s' if jobs > 2 else ''}")
+        with ProcessPoolExecutor(max_workers=jobs - 1, mp_context=_pool_context()) as pool:
+            futures = [pool.submit(_variant_worker, v, common, params, quiet, start) for v in elsewhere]
+            own = _variant_files(here, common, params, quiet, start)
             shared = _shared_files(common)
-            per_variant = [_result(f, v) for f, v in zip(futures, VARIANTS)]
+            per_variant = [own] + [_result(f, v) for f, v in zip(futures, elsewhere)]
     out: dict[str, str] = {}
     for files, _, _ in per_variant:
         out.update(files)
@@ -286,8 +290,8 @@ def main(argv=None) -> int:
     parser.add_argument("--check", action="store_true", help="compare instead of writing; exit 1 when stale")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.add_argument("--jobs", type=int, default=None,
-                        help="worker processes (default: $FIVEBAR_REGEN_JOBS, else one per variant up to the CPUs; "
-                             "1: none)")
+                        help="processes deriving variants, this one included (default: $FIVEBAR_REGEN_JOBS, else one "
+                             "per variant up to the CPUs; 1: no worker processes)")
     args = parser.parse_args(argv)
     try:
         files = generate(quiet=args.quiet, jobs=args.jobs)

@@ -37,21 +37,21 @@ def test_job_count_defaults_and_caps(monkeypatch):
     assert regenerate._jobs(2) == 2  # an explicit count wins over the environment
 
 
-@pytest.mark.parametrize("jobs", [1, 2])
-def test_a_failing_variant_raises_its_own_error(monkeypatch, capsys, jobs):
+@pytest.mark.parametrize("jobs, variant", [(1, VARIANTS[-1]), (2, VARIANTS[0]), (2, VARIANTS[-1])])
+def test_a_failing_variant_raises_its_own_error(monkeypatch, capsys, jobs, variant):
     """The exception raised while deriving one variant reaches the caller with its type and
-    message, from the worker process as from this one."""
-    monkeypatch.setattr(regenerate, "_variant_files", _stub(VARIANTS[-1], ValueError("closure lost in stage r13x")))
+    message, from the worker process (the last variant with 2 jobs) as from this one."""
+    monkeypatch.setattr(regenerate, "_variant_files", _stub(variant, ValueError("closure lost in stage r13x")))
     with pytest.raises(ValueError, match="closure lost in stage r13x"):
         regenerate.generate(quiet=True, jobs=jobs)
-    if jobs == 2:
-        assert f"deriving the {VARIANTS[-1]} variant failed: ValueError: closure lost" in capsys.readouterr().err
+    if (jobs, variant) == (2, VARIANTS[-1]):
+        assert f"deriving the {variant} variant failed: ValueError: closure lost" in capsys.readouterr().err
 
 
 def test_an_unpicklable_worker_error_keeps_its_type_and_message(monkeypatch):
     class LocalError(Exception):  # a local class cannot be pickled back to the parent
         pass
-    monkeypatch.setattr(regenerate, "_variant_files", _stub(VARIANTS[0], LocalError("bad guard on det_jp")))
+    monkeypatch.setattr(regenerate, "_variant_files", _stub(VARIANTS[-1], LocalError("bad guard on det_jp")))
     with pytest.raises(regenerate.RegenerationError, match="LocalError: bad guard on det_jp"):
         regenerate.generate(quiet=True, jobs=2)
 
