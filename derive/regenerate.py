@@ -26,11 +26,17 @@ import multiprocessing
 import os
 import pickle
 import sys
+import threading
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
+
+try:
+    import resource
+except ImportError:  # Windows: no CPU figure in the progress output
+    resource = None
 
 import sympy as sp
 
@@ -194,10 +200,19 @@ def _variant_worker(variant: str, common: dict, params, quiet: bool, start: floa
 
 
 def _pool_context():
-    """Fork where the platform has it: the workers inherit SymPy and the derivation already
-    imported (and the laws printed) instead of importing them again."""
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("fork" if "fork" in methods else None)
+    """Fork where the platform has it and this process runs no other thread (forking a
+    threaded process can deadlock the child): the worker inherits SymPy and the derivation
+    already imported and the laws already printed. Elsewhere the platform's default start
+    method, whose workers import them again (slower, the same output)."""
+    if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context()
+
+
+def _cpu_seconds() -> float:
+    """User + system CPU time of this process and of its finished children (the workers)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def _result(future, variant: str):
@@ -223,6 +238,7 @@ def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
     and is the same, byte for byte, as with ``jobs=1`` (tests/test_codegen.py).
     """
     start = time.perf_counter()
+    cpu = _cpu_seconds() if resource else None
     jobs = _jobs(jobs)
     common = _common()
     params = load_description()  # only for the MATLAB default-parameters function
@@ -250,7 +266,8 @@ def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
                                **common)
     out["default_parameters.json"] = _default_parameters()
     out[MANIFEST_NAME] = _manifest(out, common["inputs_hash"])
-    _progress(quiet, start, "done")
+    cpu = f", {_cpu_seconds() - cpu:.1f} s CPU in {jobs} process{'es' if jobs > 1 else ''}" if cpu is not None else ""
+    _progress(quiet, start, f"done{cpu}")
     return out
 
 
