@@ -202,11 +202,12 @@ def _variant_worker(variant: str, common: dict, params, quiet: bool, start: floa
 def _pool_context():
     """Fork where the platform has it and this process runs no other thread (forking a
     threaded process can deadlock the child): the worker inherits SymPy and the derivation
-    already imported and the laws already printed. Elsewhere the platform's default start
-    method, whose workers import them again (slower, the same output)."""
-    if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
+    already imported and the laws already printed. Otherwise forkserver or spawn, whose
+    workers import them again (slower, the same output)."""
+    methods = multiprocessing.get_all_start_methods()
+    if "fork" in methods and threading.active_count() == 1:
         return multiprocessing.get_context("fork")
-    return multiprocessing.get_context()
+    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
 
 
 def _cpu_seconds() -> float:
@@ -240,6 +241,7 @@ def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
     start = time.perf_counter()
     cpu = _cpu_seconds() if resource else None
     jobs = _jobs(jobs)
+    context = _pool_context() if jobs > 1 else None
     common = _common()
     params = load_description()  # only for the MATLAB default-parameters function
     if jobs == 1:
@@ -249,7 +251,7 @@ def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
         here, *elsewhere = VARIANTS
         _progress(quiet, start, f"{len(VARIANTS)} variants in {jobs} processes: {here} here, "
                                 f"{', '.join(elsewhere)} in {jobs - 1} worker{'s' if jobs > 2 else ''}")
-        with ProcessPoolExecutor(max_workers=jobs - 1, mp_context=_pool_context()) as pool:
+        with ProcessPoolExecutor(max_workers=jobs - 1, mp_context=context) as pool:
             futures = [pool.submit(_variant_worker, v, common, params, quiet, start) for v in elsewhere]
             own = _variant_files(here, common, params, quiet, start)
             shared = _shared_files(common)
@@ -266,8 +268,10 @@ def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
                                **common)
     out["default_parameters.json"] = _default_parameters()
     out[MANIFEST_NAME] = _manifest(out, common["inputs_hash"])
-    cpu = f", {_cpu_seconds() - cpu:.1f} s CPU in {jobs} process{'es' if jobs > 1 else ''}" if cpu is not None else ""
-    _progress(quiet, start, f"done{cpu}")
+    # A forkserver's workers are not this process's children: their CPU time is not seen.
+    seen = cpu is not None and (context is None or context.get_start_method() == "fork")
+    _progress(quiet, start, f"done, {_cpu_seconds() - cpu:.1f} s CPU in {jobs} process{'es' if jobs > 1 else ''}"
+              if seen else "done")
     return out
 
 

@@ -5,11 +5,22 @@ tests/test_codegen.py::test_generation_is_deterministic_under_any_hash_seed, whi
 two regenerations with the hash-seed check. Here the per-variant work is replaced by stubs
 (forked workers inherit the patch), so no derivation runs.
 """
+import multiprocessing
+
 import pytest
 
 from fivebar.derive import regenerate
 from fivebar.derive.dynamics import VARIANTS
 from fivebar.errors import FivebarError
+
+
+@pytest.fixture(autouse=True)
+def forked(monkeypatch):
+    """Fork the workers even if an earlier test left a thread running (regenerate would then
+    spawn them, and a spawned worker does not see the stubs)."""
+    if "fork" not in multiprocessing.get_all_start_methods():
+        pytest.skip("the stubs reach the workers only through fork")
+    monkeypatch.setattr(regenerate, "_pool_context", lambda: multiprocessing.get_context("fork"))
 
 
 def _stub(fail_variant, exc):
@@ -63,3 +74,20 @@ def test_files_assemble_in_variant_order_whatever_the_job_count(monkeypatch):
     assert one == two and list(one) == list(two)
     assert [f"{v}.txt" for v in VARIANTS] == [n for n in one if n.endswith(".txt")]
     assert "; ".join(f"{v}: 0 constants" for v in VARIANTS) in one["opcount.md"]
+
+
+_POOL_CONTEXT = regenerate._pool_context  # before the fixture replaces it
+
+
+def test_no_fork_while_another_thread_runs():
+    import threading
+    if threading.active_count() == 1:
+        assert _POOL_CONTEXT().get_start_method() == "fork"
+    release = threading.Event()
+    thread = threading.Thread(target=release.wait)
+    thread.start()
+    try:
+        assert _POOL_CONTEXT().get_start_method() in ("forkserver", "spawn")
+    finally:
+        release.set()
+        thread.join()
