@@ -13,8 +13,10 @@ independent of the hash seed: nothing iterates a set unsorted. ``--check`` write
 and exits 1 when a file in the output folder differs from a fresh regeneration (``make
 check-generated``).
 
-The variants are derived in parallel, one process each (``--jobs``, or FIVEBAR_REGEN_JOBS;
-1 derives everything in this process): the same bytes either way.
+The work runs in parallel (``--jobs``, or FIVEBAR_REGEN_JOBS; 1 runs everything in this
+process): with two processes this one derives the models of both variants while a forked
+worker derives their companions (identification and full-coordinate models); the same
+bytes either way.
 Nothing derived is cached between runs, so ``--check`` always derives from scratch.
 """
 from __future__ import annotations
@@ -85,14 +87,19 @@ class RegenerationError(FivebarError):
     (its exception's type and message, and the variant it was deriving)."""
 
 
+def _tasks() -> list[tuple[str, str]]:
+    """Every (part, variant), the models first: a process that runs a part for two variants
+    in a row finds the second much cheaper (SymPy's cache and the printers' caches are warm)."""
+    return [(part, variant) for part in PARTS for variant in VARIANTS]
+
+
 def _jobs(jobs: int | None) -> int:
-    """Processes deriving variants (this one included): ``jobs``, else $FIVEBAR_REGEN_JOBS,
-    else one per variant up to the CPU count. 1: everything in this process, in the order
-    of VARIANTS."""
+    """Processes (this one included): ``jobs``, else $FIVEBAR_REGEN_JOBS, else one per CPU up
+    to the number of tasks. 1: everything in this process."""
     if jobs is None:
         text = os.environ.get("FIVEBAR_REGEN_JOBS", "").strip()
         if not text:
-            return min(len(VARIANTS), os.cpu_count() or 1)
+            return min(len(_tasks()), os.cpu_count() or 1)
         try:
             jobs = int(text)
         except ValueError:
@@ -100,7 +107,20 @@ def _jobs(jobs: int | None) -> int:
                                     "(1: no worker processes)") from None
     if jobs < 1:
         raise RegenerationError(f"jobs={jobs}: expected a whole number >= 1 (1: no worker processes)")
-    return min(jobs, len(VARIANTS))
+    return min(jobs, len(_tasks()))
+
+
+def _lanes(jobs: int) -> list[list[tuple[str, str]]]:
+    """The tasks in ``jobs`` consecutive runs, one per process, as even as they go. With 2:
+    this process the models of every variant, the worker their companions."""
+    tasks = _tasks()
+    size, extra = divmod(len(tasks), jobs)
+    lanes, first = [], 0
+    for k in range(jobs):
+        n = size + (k < extra)
+        lanes.append(tasks[first:first + n])
+        first += n
+    return lanes
 
 
 def _common() -> dict:
@@ -121,9 +141,21 @@ def _common() -> dict:
     }
 
 
-def _variant_files(variant: str, common: dict, params, quiet: bool, start: float):
-    """Everything generated for one model variant: ({file name: text}, op-count rows,
-    the summary of its hoisted constants). Independent of the other variants."""
+#: What is generated per variant, in two parts that can run in different processes: the
+#: model (NumPy, C, the closed loop, MATLAB, the viewer's JavaScript) and its companions
+#: (the identification model and the full-coordinate model).
+PARTS = ("model", "companions")
+
+
+def _part_files(part: str, variant: str, common: dict, params, quiet: bool, start: float):
+    """One part (of PARTS) of one variant: ({file name: text}, op-count rows, the summary
+    of the hoisted constants or None). Independent of every other part."""
+    if part == "model":
+        return _model_files(variant, common, params, quiet, start)
+    return _companion_files(variant, common, params, quiet, start)
+
+
+def _model_files(variant: str, common: dict, params, quiet: bool, start: float):
     out: dict[str, str] = {}
     _progress(quiet, start, f"deriving the {variant} model")
     specs = model_functions(variant)
@@ -156,6 +188,13 @@ def _variant_files(variant: str, common: dict, params, quiet: bool, start: float
     extension = _extension_function(variant)
     out.update(matlab_files(compiled + extension, variant, matlab_common, render, params,
                             DEFAULT_SINGULAR_TOL, SINGULAR_TOL_MIN))
+    _progress(quiet, start, f"printing js/{variant}_kinematics.js")
+    out.update(javascript_files(compiled, extension, variant, common, render))
+    return out, rows, summary
+
+
+def _companion_files(variant: str, common: dict, params, quiet: bool, start: float):
+    out: dict[str, str] = {}
     _progress(quiet, start, f"the {variant} identification model ({variant}_regressor.*)")
     out.update(regressor_files(variant, common, params, DEFAULT_SINGULAR_TOL))
     # The full-coordinate constrained model (the crossing of the parallel singularity, issue 18).
@@ -163,11 +202,7 @@ def _variant_files(variant: str, common: dict, params, quiet: bool, start: float
     full_files, full_rows = fullcoord_files(variant, common, render, len(PARAMETER_ORDER), DEFAULT_SINGULAR_TOL,
                                             params.assembly)
     out.update(full_files)
-    rows += full_rows
-    _progress(quiet, start, f"printing js/{variant}_kinematics.js")
-    out.update(javascript_files(compiled, extension, variant, common, render))
-    _progress(quiet, start, f"{variant}: {len(out)} files")
-    return out, rows, summary
+    return out, full_rows, None
 
 
 def _shared_files(common: dict) -> dict[str, str]:
@@ -186,17 +221,25 @@ def _shared_files(common: dict) -> dict[str, str]:
     return out
 
 
-def _variant_worker(variant: str, common: dict, params, quiet: bool, start: float):
-    """:func:`_variant_files` in a worker process. An exception that cannot travel back to
-    the parent (not picklable) is replaced by a RegenerationError with its type and message."""
-    try:
-        return _variant_files(variant, common, params, quiet, start)
-    except Exception as exc:
+def _run_lane(lane, common: dict, params, quiet: bool, start: float) -> list:
+    """The results of :func:`_part_files` for each (part, variant) of ``lane``, in order. A
+    failing task's exception says which task it was (a note); in a worker process, one
+    that cannot travel back (not picklable) becomes a RegenerationError with its type and
+    message."""
+    results = []
+    for part, variant in lane:
         try:
-            pickle.loads(pickle.dumps(exc))
-        except Exception:
-            raise RegenerationError(f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}") from None
-        raise
+            results.append(_part_files(part, variant, common, params, quiet, start))
+        except Exception as exc:
+            exc.add_note(f"while generating the {part} of the {variant} variant")
+            if multiprocessing.parent_process() is not None:
+                try:
+                    pickle.loads(pickle.dumps(exc))
+                except Exception:
+                    raise RegenerationError(f"{part} of the {variant} variant: {type(exc).__name__}: {exc}\n"
+                                            f"{traceback.format_exc()}") from None
+            raise
+    return results
 
 
 def _pool_context():
@@ -216,27 +259,29 @@ def _cpu_seconds() -> float:
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
-def _result(future, variant: str):
-    """A worker's result; its failure re-raised here, naming the variant."""
+def _result(future, lane):
+    """A worker's results; its failure re-raised here, with what it was generating."""
     try:
         return future.result()
     except BrokenProcessPool as exc:
-        raise RegenerationError(f"the worker deriving the {variant} variant died ({exc}); "
-                                "FIVEBAR_REGEN_JOBS=1 derives in this process") from None
+        what = ", ".join(f"the {part} of {variant}" for part, variant in lane)
+        raise RegenerationError(f"the worker generating {what} died ({exc}); "
+                                "FIVEBAR_REGEN_JOBS=1 runs everything in this process") from None
     except Exception as exc:
-        print(f"regenerate: deriving the {variant} variant failed: {type(exc).__name__}: {exc}",
-              file=sys.stderr, flush=True)
+        where = " ".join(getattr(exc, "__notes__", ()))
+        print(f"regenerate: a worker failed {where}: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
         raise
 
 
 def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
     """Derive all variants; return {file name: contents}.
 
-    The variants are independent: with ``jobs`` > 1 (processes, this one included; default:
-    :func:`_jobs`) this process derives the first variant and then renders the files all
-    variants share while worker processes, forked after the imports and the laws, derive
-    the others. The result is assembled in the order of VARIANTS whoever finishes first,
-    and is the same, byte for byte, as with ``jobs=1`` (tests/test_codegen.py).
+    The parts of the variants are independent: with ``jobs`` > 1 (processes, this one
+    included; default: :func:`_jobs`) they run in :func:`_lanes`, this process taking the
+    first and then rendering the files all variants share, worker processes (forked after
+    the imports and the laws) the others. The result is assembled in the order of VARIANTS
+    whoever finishes first, and is the same, byte for byte, as with ``jobs=1``
+    (tests/test_codegen.py).
     """
     start = time.perf_counter()
     cpu = _cpu_seconds() if resource else None
@@ -244,27 +289,34 @@ def generate(quiet: bool = False, jobs: int | None = None) -> dict[str, str]:
     context = _pool_context() if jobs > 1 else None
     common = _common()
     params = load_description()  # only for the MATLAB default-parameters function
+    lanes = _lanes(jobs)
     if jobs == 1:
-        per_variant = [_variant_files(v, common, params, quiet, start) for v in VARIANTS]
+        results = _run_lane(lanes[0], common, params, quiet, start)
         shared = _shared_files(common)
     else:
-        here, *elsewhere = VARIANTS
-        _progress(quiet, start, f"{len(VARIANTS)} variants in {jobs} processes: {here} here, "
-                                f"{', '.join(elsewhere)} in {jobs - 1} worker{'s' if jobs > 2 else ''}")
+        _progress(quiet, start, f"{len(_tasks())} parts in {jobs} processes: "
+                  + "; ".join(", ".join(f"{part} {variant}" for part, variant in lane) for lane in lanes))
         with ProcessPoolExecutor(max_workers=jobs - 1, mp_context=context) as pool:
-            futures = [pool.submit(_variant_worker, v, common, params, quiet, start) for v in elsewhere]
-            own = _variant_files(here, common, params, quiet, start)
+            futures = [pool.submit(_run_lane, lane, common, params, quiet, start) for lane in lanes[1:]]
+            results = _run_lane(lanes[0], common, params, quiet, start)
             shared = _shared_files(common)
-            per_variant = [own] + [_result(f, v) for f, v in zip(futures, elsewhere)]
+            for future, lane in zip(futures, lanes[1:]):
+                results += _result(future, lane)
+    done = dict(zip([task for lane in lanes for task in lane], results))
     out: dict[str, str] = {}
-    for files, _, _ in per_variant:
-        out.update(files)
+    rows: list[dict] = []
+    summary = []
+    for variant in VARIANTS:
+        for part in PARTS:
+            files, part_rows, constants = done[part, variant]
+            out.update(files)
+            rows += part_rows
+            if constants is not None:
+                summary.append(constants)
     out.update(shared)
-    rows = [row for _, variant_rows, _ in per_variant for row in variant_rows]
     out["opcount.md"] = render("opcount.md.j2", lead=">", title="fivebar operation counts",
                                variant=", ".join(VARIANTS), rows=rows, baseline_commit=BASELINE_COMMIT,
-                               extended_summary="Hoisted parameter constants per robot: "
-                               + "; ".join(s for _, _, s in per_variant) + ".",
+                               extended_summary="Hoisted parameter constants per robot: " + "; ".join(summary) + ".",
                                **common)
     out["default_parameters.json"] = _default_parameters()
     out[MANIFEST_NAME] = _manifest(out, common["inputs_hash"])
@@ -311,8 +363,8 @@ def main(argv=None) -> int:
     parser.add_argument("--check", action="store_true", help="compare instead of writing; exit 1 when stale")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     parser.add_argument("--jobs", type=int, default=None,
-                        help="processes deriving variants, this one included (default: $FIVEBAR_REGEN_JOBS, else one "
-                             "per variant up to the CPUs; 1: no worker processes)")
+                        help="processes, this one included (default: $FIVEBAR_REGEN_JOBS, else one per CPU up to "
+                             "the number of tasks; 1: no worker processes)")
     args = parser.parse_args(argv)
     try:
         files = generate(quiet=args.quiet, jobs=args.jobs)
