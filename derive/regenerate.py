@@ -83,8 +83,9 @@ def _extension_function(variant: str):
 
 
 class RegenerationError(FivebarError):
-    """A regeneration could not run: a bad job count, or a worker process that failed
-    (its exception's type and message, and the variant it was deriving)."""
+    """A regeneration could not run: a bad job count, a worker process that died, or a
+    worker's exception that could not travel back (then its type, message and traceback,
+    and the part and variant it was generating)."""
 
 
 def _tasks() -> list[tuple[str, str]]:
