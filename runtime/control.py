@@ -61,6 +61,24 @@ def _default_drive() -> dict:
 _DEFAULT_DRIVE = None
 
 
+_FILTER_COEFFICIENTS: dict = {}
+
+
+def filter_coefficient(cutoff, dt) -> float:
+    """laws.filter_coefficient (the generated law) for a cut-off (Hz) and a period (s), kept per
+    (cutoff, dt) of Python numbers (every controller and run computes the same few). Other
+    types (NumPy scalars, arrays) go to the law each time: their arithmetic may differ."""
+    if type(cutoff) in (float, int) and type(dt) in (float, int):
+        key = (cutoff, dt)
+        alpha = _FILTER_COEFFICIENTS.get(key)
+        if alpha is None:
+            if len(_FILTER_COEFFICIENTS) >= 256:
+                _FILTER_COEFFICIENTS.clear()
+            alpha = _FILTER_COEFFICIENTS[key] = laws.filter_coefficient(cutoff, dt)
+        return alpha
+    return laws.filter_coefficient(cutoff, dt)
+
+
 def joint_setpoint(robot: Robot, tool_point) -> np.ndarray:
     """Tool point (m) -> active joint set-point (rad) in the robot's working mode."""
     return robot.inverse_kinematics(tool_point)
@@ -115,7 +133,7 @@ class PID:
             raise ValueError(f"derivative_cutoff must be a positive number of Hz, None or {FROM_DESCRIPTION!r}, "
                              f"got {cutoff!r}")
         self.derivative_cutoff = None if cutoff is None else float(cutoff)
-        self.alpha = float(laws.filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
+        self.alpha = float(filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
 
     def reset(self):
         self.integral = self.prev_error = self.d_filtered = None
@@ -286,7 +304,7 @@ class Registered:
 
     def _set_cutoff(self, cutoff) -> None:
         self.derivative_cutoff = None if cutoff is None else float(cutoff)
-        self.alpha = float(laws.filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
+        self.alpha = float(filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
 
     def reset(self):
         self.state = None

@@ -10,6 +10,7 @@ this to. Status codes become the typed errors of the reference (SimulationError 
 from __future__ import annotations
 
 import ctypes
+import math
 
 import numpy as np
 
@@ -19,15 +20,35 @@ from fivebar.generated import controllers as registry
 from fivebar.generated import laws
 from fivebar.generated import loop_abi as ABI
 
-from .control import PID, registered_gains, registered_name, sampled_rows
+from .control import PID, filter_coefficient, registered_gains, registered_name, sampled_rows
 from .threads import LANE_ALIGN, run_groups, thread_count
 from .errors import STATUS_ERRORS, BackendError, ConfigurationError, NonFiniteError
-from .runs import ENERGY_ATOL, ENERGY_RTOL, SimulationError, StepRejectedError, Trajectory, log_steps, single_run_log
+from .runs import ENERGY_ATOL, ENERGY_RTOL, SimulationError, StepRejectedError, Trajectory, single_run_log
 
 __all__ = ["c_loop_engine", "c_rig_engine", "LoopEngine", "CRigEngine"]
 
 def _ptr(a: np.ndarray) -> int:
     return a.ctypes.data
+
+
+_CHAR = ctypes.c_char
+
+
+def _addr(a: np.ndarray) -> int:
+    """The address of a C-contiguous array's data: through the buffer protocol for a writeable,
+    non-empty one (~1 us a call instead of the ~2 us of ``a.ctypes.data``), else ctypes."""
+    try:
+        return ctypes.addressof(_CHAR.from_buffer(a))
+    except (TypeError, ValueError, BufferError):  # read-only, empty or not contiguous
+        return a.ctypes.data
+
+
+def _log_grid(steps: int, log_every: int) -> np.ndarray:
+    """runs.log_steps as an int64 array (the same steps), without a list of every row."""
+    keep = np.arange(0, steps + 1, log_every, dtype=np.int64)
+    if keep[-1] != steps:
+        keep = np.append(keep, np.int64(steps))
+    return keep
 
 
 def _c64(a, shape=None) -> np.ndarray:
@@ -73,6 +94,37 @@ def check_layout(lib, prefix: str, abi=ABI) -> None:
                            "(derive/loop_abi.py); run `make regenerate` and clear the compile cache")
 
 
+#: Config structs already built, by everything they hold (read-only to the C loop, so runs
+#: with the same settings share one): key -> (struct, the parameter vector it points into).
+_CONFIGS: dict = {}
+_MAX_CONFIGS = 256
+
+
+def _cached_config(key, build, p):
+    """The config struct for ``key`` (``build()`` the first time). ``key`` names ``p`` by id;
+    the cache holds ``p``, so that id is not reused while the entry lives."""
+    try:
+        hit = _CONFIGS.get(key)
+    except TypeError:  # a setting that is not hashable (an array put on the rig by hand): no sharing
+        return build()
+    if hit is None:
+        if len(_CONFIGS) >= _MAX_CONFIGS:
+            _CONFIGS.clear()
+        hit = _CONFIGS[key] = (build(), p)
+    return hit[0]
+
+
+def _ideal_config(robot, ideal: bool, N: float, dt: float, steps: int, log_every: int, n_log: int):
+    """The ideal loop's ideal_config struct (shared between calls with the same settings)."""
+    p = robot._p
+    gravity_on = int(tuple(robot.gravity) != (0.0, 0.0))
+    assembly, tol = float(robot.assembly), float(robot.singular_tol)
+    key = ("ideal", id(p), assembly, tol, gravity_on, ideal, N, dt, steps, log_every, n_log)
+    return _cached_config(key, lambda: ABI.IdealConfig(
+        p=_ptr(p), assembly=assembly, tol=tol, gravity_on=gravity_on, ideal=int(ideal), N=N, dt=dt, steps=steps,
+        log_every=log_every, n_log=n_log, guard=1, energy_atol=ENERGY_ATOL, energy_rtol=ENERGY_RTOL), p)
+
+
 class LoopEngine:
     """The loop functions of one robot's C library (each takes a few struct pointers)."""
 
@@ -107,24 +159,26 @@ class LoopEngine:
         shape = np.broadcast_shapes(np.shape(q0), np.shape(qd0), np.shape(sp), np.shape(kp), np.shape(tau0))
         batch = shape[:-1]
         B = int(np.prod(batch, dtype=np.int64)) if batch else 1
-        arrs = [_c64(a, shape).reshape(B, 2) for a in (q0, qd0, sp, kp, ki, kd, tau0)]
-        keep = log_steps(steps, log_every)
+        # The seven per-run inputs in one block of doubles (ideal_io's order q0 .. tau0), each
+        # broadcast into its row: one address for all.
+        inputs = np.empty((7,) + shape)
+        for row, a in zip(inputs, (q0, qd0, sp, kp, ki, kd, tau0)):
+            row[...] = a
+        arrs = inputs.reshape(7, B, 2)
+        keep = _log_grid(steps, log_every)
         n_log = len(keep)
-        q_log = np.empty((n_log, B, 2))
-        qd_log = np.empty_like(q_log)
-        tau_log = np.empty_like(q_log)
+        logs = [np.empty((n_log, B, 2)) for _ in range(3)]
+        q_log, qd_log, tau_log = logs
+        # status (int), then failed_at and last_row (int64): zeroed, one address each kind
         status = np.zeros(B, dtype=np.intc)
-        failed_at = np.zeros(B, dtype=np.int64)
-        last_row = np.zeros(B, dtype=np.int64)
-        gravity_on = int(tuple(robot.gravity) != (0.0, 0.0))
-        cfg = ABI.IdealConfig(p=_ptr(robot._p), assembly=float(robot.assembly), tol=robot.singular_tol,
-                              gravity_on=gravity_on, ideal=int(ideal), N=float(N), dt=float(dt), steps=int(steps),
-                              log_every=int(log_every), n_log=n_log, guard=1, energy_atol=ENERGY_ATOL,
-                              energy_rtol=ENERGY_RTOL)
-        io = ABI.IdealIo(*(_ptr(a) for a in arrs), _ptr(q_log), _ptr(qd_log), _ptr(tau_log), _ptr(status),
-                         _ptr(failed_at), _ptr(last_row))
+        ints = np.zeros((2, B), dtype=np.int64)
+        failed_at, last_row = ints[0], ints[1]
+        cfg = _ideal_config(robot, bool(ideal), float(N), float(dt), int(steps), int(log_every), n_log)
+        base, row = _addr(inputs), B * 16
+        ib = _addr(ints)
+        io = ABI.IdealIo(*(base + k * row for k in range(7)), *(_addr(a) for a in logs), _addr(status), ib, ib + B * 8)
         self._ideal(B, ctypes.byref(cfg), ctypes.byref(io))
-        t_log = np.array(keep, dtype=float) * dt
+        t_log = keep * dt
         q_log, qd_log, tau_log = (a.reshape((n_log,) + shape) for a in (q_log, qd_log, tau_log))
         if not status.any():
             return Trajectory(t_log, q_log, qd_log, tau_log)
@@ -183,6 +237,16 @@ class CRigEngine:
                              limits=limits, sample_rate=rig.sample_rate, substeps=rig.substeps,
                              dac_lsb=rig.dac_lsb, dac_code_lo=float(rig.dac_codes[0]),
                              dac_code_hi=float(rig.dac_codes[1]), cpr=float(rig.counts_per_rev))
+
+    def _shared_config(self):
+        """:meth:`_config`, shared by the runs of every rig with the same settings (the C loop only
+        reads it): built once per settings."""
+        rig = self.rig
+        lim = rig.joint_limits
+        key = ("rig", id(rig.robot._p), rig.robot.assembly, rig.stop_margin, rig.drive, rig.N, rig.ktt, rig.amp_gain,
+               rig.amp_limit, rig.kt, rig.R, rig.rest_rate, None if lim is None else lim.tobytes(), rig.sample_rate,
+               rig.substeps, rig.dac_lsb, rig.dac_codes, rig.counts_per_rev)
+        return _cached_config(key, self._config, rig.robot._p)
 
     def _state(self):
         rig = self.rig
@@ -282,57 +346,82 @@ class CRigEngine:
         return (other.model == self.rig.robot.model and np.array_equal(other._p, self.rig.robot._p)
                 and other.assembly == self.rig.robot.assembly)
 
+    #: The rig's per-run arrays in rig_io's order (generated/loop_abi.py FIELD_ORDER), the
+    #: doubles of them; then "stuck" (int) and "stop_hits" (int64).
+    _STATE_DOUBLES = ABI.FIELD_ORDER["rig_io"][:-2]
+
     def run(self, controller, setpoint, n: int, velocity_cutoff: float, log_every: int = 1) -> Trajectory:
         rig = self.rig
-        B, st = self._state()
         shape = rig.batch + (2,)
+        B = math.prod(rig.batch)
         dt = 1.0 / rig.sample_rate
         sp = np.asarray(setpoint, dtype=np.float64)
         if sp.shape == shape:
             sp = sp[None]
         n_sp = sp.shape[0]
-        sp = np.ascontiguousarray(np.broadcast_to(sp, (n_sp,) + shape)).reshape(n_sp, B, 2)
         # The registry entry (generated/controllers.py) and its fields of the controller struct.
         spec = registry.CONTROLLERS[registered_name(controller)]
-        ctrl = spec["code"]
         given = registered_gains(controller)
-        gains = {g: _c64(given[g], shape).reshape(B, 2) if g in given else np.zeros((B, 2)) for g in registry.GAINS}
-        alpha = getattr(controller, "alpha", 1.0)
-        c_N = 1.0 if type(controller) is PID else controller.N
-        refl = _c64(getattr(controller, "reflected", 0.0), shape).reshape(B, 2)
+        # Every per-run array of doubles the loop reads, in one block (one address): the rig's
+        # state and friction (rig_io's order), the gains (registry.GAINS, 0 where the law has
+        # none), the controller's reflected inertia, the set-point rows; each broadcast into
+        # its rows (run_on_rig has checked that it broadcasts to the rig's batch).
+        names = self._STATE_DOUBLES
+        n_state, n_gains = len(names), len(registry.GAINS)
+        block = np.empty((n_state + n_gains + 1 + n_sp,) + shape)
+        for row, name in zip(block, names):
+            row[...] = getattr(rig, name)
+        for row, g in zip(block[n_state:], registry.GAINS):
+            row[...] = given[g] if g in given else 0.0
+        block[n_state + n_gains] = getattr(controller, "reflected", 0.0)
+        block[n_state + n_gains + 1:] = sp
+        flat = block.reshape(len(block), B, 2)
+        st = dict(zip(names, flat))
+        gains = dict(zip(registry.GAINS, flat[n_state:]))
+        refl, sp = flat[n_state + n_gains], flat[n_state + n_gains + 1:]
+        # stuck and status (int), stop_hits and failed_at (int64): one block of each kind
+        small = np.empty(3 * B, dtype=np.intc)
+        st["stuck"] = small[:2 * B].reshape(B, 2)
+        st["stuck"][...] = np.reshape(rig.stuck, (B, 2))
+        status = small[2 * B:]
+        status[...] = 0
+        wide = np.empty((2, B), dtype=np.int64)
+        st["stop_hits"], failed_at = wide[0], wide[1]
+        wide[0] = np.reshape(rig.stop_hits, B)
+        wide[1] = 0
         # The registry's per-sample inputs (e.g. the feed-forward ff): (n_x, B, 2) each, fields x and n_x.
         sampled = {x: np.ascontiguousarray(a, dtype=np.float64).reshape(len(a), B, 2)
                    for x, a in sampled_rows(controller, shape).items()}
         model = getattr(controller, "robot", None)
         tol = (model if model is not None else rig.robot).singular_tol
-        c_ktt, v_limit = controller.ktt, controller.v_limit
-        velocity_alpha = float(laws.filter_coefficient(velocity_cutoff, dt))
-        keep = np.array(log_steps(n, log_every))
+        velocity_alpha = float(filter_coefficient(velocity_cutoff, dt))
+        keep = _log_grid(n, log_every)
         n_log = len(keep)
-        q_log = np.empty((n_log, B, 2))
-        qd_log = np.empty_like(q_log)
-        u_log = np.empty_like(q_log)
-        status = np.zeros(B, dtype=np.intc)
-        failed_at = np.zeros(B, dtype=np.int64)
+        logs = [np.empty((n_log, B, 2)) for _ in range(3)]
+        q_log, qd_log, u_log = logs
         controller.reset()
         fn = self.loop._rig_run_lanes if (spec["needs"] == "none" and B > 1 and self.lanes) else self.loop._rig_run
-        cfg = self._config()
-        io = ABI.RigIo(*(_ptr(st[k]) for k in ("q", "qd", "q_safe", "volts", "viscous", "coulomb", "stiction",
-                                                "reflected", "zero", "stuck", "stop_hits")))
-        ctl = ABI.Controller(ctrl=ctrl, **{g: _ptr(a) for g, a in gains.items()}, alpha=float(alpha), c_ktt=float(c_ktt),
-                             c_N=float(c_N), v_limit=float(v_limit), ctrl_reflected=_ptr(refl), singular_tol=float(tol),
-                             velocity_alpha=float(velocity_alpha), **{x: _ptr(a) for x, a in sampled.items()},
-                             **{f"n_{x}": len(a) for x, a in sampled.items()})
-        record = ABI.RunLog(n=int(n), n_sp=int(n_sp), log_every=int(log_every), n_log=n_log, sp=_ptr(sp),
-                            q_log=_ptr(q_log), qd_log=_ptr(qd_log),
-                            u_log=_ptr(u_log), status=_ptr(status), failed_at=_ptr(failed_at))
+        cfg = self._shared_config()
+        base, row, sb, wb = _addr(block), B * 16, _addr(small), _addr(wide)
+        io = ABI.RigIo(*(base + k * row for k in range(n_state)), sb, wb)
+        ctl = ABI.Controller(ctrl=spec["code"], **{g: base + (n_state + k) * row for k, g in enumerate(registry.GAINS)},
+                             alpha=float(getattr(controller, "alpha", 1.0)), c_ktt=float(controller.ktt),
+                             c_N=1.0 if type(controller) is PID else float(controller.N),
+                             v_limit=float(controller.v_limit), ctrl_reflected=base + (n_state + n_gains) * row,
+                             singular_tol=float(tol), velocity_alpha=velocity_alpha,
+                             **{x: _ptr(a) for x, a in sampled.items()}, **{f"n_{x}": len(a) for x, a in sampled.items()})
+        record = ABI.RunLog(n=int(n), n_sp=int(n_sp), log_every=int(log_every), n_log=n_log,
+                            sp=base + (n_state + n_gains + 1) * row, q_log=_addr(q_log), qd_log=_addr(qd_log),
+                            u_log=_addr(u_log), status=sb + 2 * B * small.itemsize, failed_at=wb + B * 8)
         if fn is self.loop._rig_run_lanes and B >= 2 * LANE_ALIGN and thread_count(self.threads) > 1:
             _run_lane_groups(fn, B, cfg, st, ctl, record, gains, refl, sp, (q_log, qd_log, u_log), status, failed_at,
                              n_log, self.threads, sampled)
         else:
             fn(B, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(ctl), ctypes.byref(record))
-        self._store(st)
-        rig.volts = st["volts"].reshape(shape)
+        # The rig keeps its rows of the block (views, no copies).
+        rig.q, rig.qd, rig.q_safe, rig.volts = (block[names.index(k)] for k in ("q", "qd", "q_safe", "volts"))
+        rig.stuck = st["stuck"].reshape(shape).astype(bool)
+        rig.stop_hits = st["stop_hits"].reshape(rig.batch)
         rig.t += n * dt
         t = keep * dt
         traj = Trajectory(t, q_log.reshape((n_log,) + shape), qd_log.reshape((n_log,) + shape),
