@@ -111,7 +111,7 @@ class PID:
                                         derivative_cutoff=None if derivative_cutoff == FROM_DESCRIPTION else derivative_cutoff)
         self.kp, self.ki, self.kd = (np.asarray(g, float) for g in (kp, ki, kd))
         for name, g in (("kp", self.kp), ("ki", self.ki), ("kd", self.kd)):
-            if np.any(~np.isfinite(g)) or np.any(g < 0):
+            if not validation.all_finite_nonnegative(g):
                 raise ValueError(f"{name} must be finite and >= 0, got {g}")
         if not dt > 0:
             raise ValueError(f"dt must be > 0 s, got {dt}")
@@ -121,7 +121,7 @@ class PID:
         self.dt = float(dt)
         self.ktt = float(default["torque_to_voltage"] if torque_to_voltage is None else torque_to_voltage)
         self.v_limit = float(default["dac_range"] if v_limit is None else v_limit)
-        if not (np.isfinite(self.ktt) and self.ktt > 0 and np.isfinite(self.v_limit) and self.v_limit > 0):
+        if not (math.isfinite(self.ktt) and self.ktt > 0 and math.isfinite(self.v_limit) and self.v_limit > 0):
             raise ValueError(f"torque_to_voltage and v_limit must be positive, got {self.ktt!r}, {self.v_limit!r}")
         self._set_cutoff(default["derivative_cutoff"] if not self._given["cutoff"] else derivative_cutoff)
         self.integral = None

@@ -9,6 +9,8 @@
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import validation
@@ -36,7 +38,7 @@ def _gains(gains, shape_hint=()):
     except (TypeError, ValueError):
         raise ValueError(f"gains must be (kp, ki, kd), each (..., 2), got {gains!r}") from None
     for name, g in (("kp", kp), ("ki", ki), ("kd", kd)):
-        if g.ndim == 0 or g.shape[-1] != 2 or not np.all(np.isfinite(g)) or np.any(g < 0):
+        if g.ndim == 0 or g.shape[-1] != 2 or not validation.all_finite_nonnegative(g):
             raise ValueError(f"{name} must be finite, >= 0 and of shape (..., 2), got {g!r}")
     return kp, ki, kd
 
@@ -59,12 +61,16 @@ def ideal_pid(robot: Robot, q0, setpoint, gains, duration: float, dt: float = DE
     N = robot.parameters.gear_ratio
     sp = _state(setpoint, "setpoint", "joint set-point in rad")
     q0 = _state(q0, "q0", "initial active angles in rad")
-    if not (isinstance(duration, (int, float, np.floating, np.integer)) and np.isfinite(duration) and duration >= 0):
+    if not (isinstance(duration, (int, float, np.floating, np.integer)) and math.isfinite(duration) and duration >= 0):
         raise ValueError(f"duration must be a non-negative number of seconds, got {duration!r}")
     dt, _ = check_step(dt, 0)
-    shape = np.broadcast_shapes(q0.shape, sp.shape, kp.shape, ki.shape, kd.shape)
-    q0 = np.broadcast_to(q0, shape).copy()
-    sp = np.broadcast_to(sp, shape)
+    shape = validation.agree(q0=q0.shape, setpoint=sp.shape, kp=kp.shape, ki=ki.shape, kd=kd.shape)
+
+    def full(a):  # a view at the common shape (none needed when it has it)
+        return a if a.shape == shape else np.broadcast_to(a, shape)
+
+    q0 = full(q0).copy()
+    sp = full(sp)
     n = int(round(duration / dt))
 
     def torque(t, q, qd, z):
@@ -73,8 +79,7 @@ def ideal_pid(robot: Robot, q0, setpoint, gains, duration: float, dt: float = DE
     if method == "rk4":
         engine = _c_engine(robot)
         if engine is not None:
-            return engine.ideal(q0, sp, (np.broadcast_to(kp, shape), np.broadcast_to(ki, shape),
-                                         np.broadcast_to(kd, shape)), dt, n, log_every)
+            return engine.ideal(q0, sp, (full(kp), full(ki), full(kd)), dt, n, log_every)
         t, q, qd, _, tau = integrate(robot, q0, np.zeros(shape), dt, n, torque, log_every, dz=lambda q: sp - q)
         return Trajectory(t, q, qd, tau)
     return _ideal_solve_ivp(robot, q0, sp, torque, dt, n, log_every, rtol, atol)
@@ -133,7 +138,7 @@ def _state(value, name, what):
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be an array of numbers (..., 2) ({what}), got {value!r}") from None
-    if arr.ndim == 0 or arr.shape[-1] != 2 or not np.all(np.isfinite(arr)):
+    if arr.ndim == 0 or arr.shape[-1] != 2 or not validation.all_finite(arr):
         raise ValueError(f"{name} must be finite with shape (..., 2) ({what}), got {value!r}")
     return arr
 
@@ -159,24 +164,29 @@ def run_on_rig(rig: Rig, controller, setpoint, duration: float, velocity_cutoff:
     if velocity_cutoff is None and isinstance(rig, Rig):
         velocity_cutoff = rig.robot.parameters.velocity_cutoff
     validation.rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff, log_every)
-    if not (isinstance(duration, (int, float, np.floating, np.integer)) and np.isfinite(duration) and duration >= 0):
+    if not (isinstance(duration, (int, float, np.floating, np.integer)) and math.isfinite(duration) and duration >= 0):
         raise ValueError(f"duration must be a non-negative number of seconds, got {duration!r}")
-    if not (np.isfinite(velocity_cutoff) and velocity_cutoff > 0):
+    if not (math.isfinite(velocity_cutoff) and velocity_cutoff > 0):
         raise ValueError(f"velocity_cutoff must be a positive number of Hz, got {velocity_cutoff!r}")
     n = int(round(duration * rig.sample_rate))
     dt = 1.0 / rig.sample_rate
     sp = _state(setpoint, "setpoint", "joint set-point in rad")
+    if hasattr(controller, "bind"):
+        controller.bind(rig.robot.parameters)
+    engine = getattr(rig, "_engine", None)
+    if engine is not None and engine.supports(controller):
+        # The engine copies the set-points into its own block: a constant one of the rig's shape as it is.
+        if not (sp.shape == rig.q.shape or sp.ndim < rig.q.ndim + 1):
+            sp = np.broadcast_to(sp, (sp.shape[0],) + rig.q.shape)
+        elif sp.shape != rig.q.shape:
+            sp = np.broadcast_to(sp, rig.q.shape)
+        return engine.run(controller, sp, n, velocity_cutoff, int(log_every))
     if sp.shape == rig.q.shape or sp.ndim < rig.q.ndim + 1:
         sp_at = np.broadcast_to(sp, rig.q.shape)
         series = None
     else:
         series = np.broadcast_to(sp, (sp.shape[0],) + rig.q.shape)
         sp_at = None
-    if hasattr(controller, "bind"):
-        controller.bind(rig.robot.parameters)
-    engine = getattr(rig, "_engine", None)
-    if engine is not None and engine.supports(controller):
-        return engine.run(controller, sp_at if series is None else series, n, velocity_cutoff, int(log_every))
     keep = log_steps(n, int(log_every))
     row_of = {s: i for i, s in enumerate(keep)}
     t = np.array(keep, dtype=float) * dt

@@ -35,6 +35,7 @@ tests hold it to (``engine="numpy"``).
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -52,6 +53,11 @@ __all__ = ["Rig", "RigLog", "STOP_MARGIN", "REST_RATE"]
 #: Joints slower than this (rad/s) count as at rest for sticking.
 REST_RATE = 1e-3
 
+#: Start poses found in the workspace, per robot: key (backend, parameters, assembly, stop
+#: margin, poses) -> the backend (see Rig._check_start). Bounded; gone with the robot.
+_CLEAR_STARTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_MAX_CLEAR_STARTS = 64
+
 
 @dataclass
 class RigLog:
@@ -68,8 +74,10 @@ class RigLog:
 
 
 def _nonnegative(value, shape, name):
-    arr = np.broadcast_to(np.asarray(value, float), shape).copy()
-    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+    arr = np.array(value, dtype=float)
+    if arr.shape != shape:
+        arr = np.broadcast_to(arr, shape).copy()
+    if not validation.all_finite_nonnegative(arr):
         raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
     return arr
 
@@ -130,7 +138,7 @@ class Rig:
         self.N = P.gear_ratio
         self.ktt = P.torque_to_voltage
         rate = P.sample_rate if sample_rate is None else sample_rate
-        if not (np.isfinite(rate) and rate > 0):
+        if not (math.isfinite(rate) and rate > 0):
             raise ValueError(f"sample_rate must be a positive number of Hz, got {sample_rate!r}")
         self.sample_rate = float(rate)
         if encoder_side not in ("joint", "motor"):
@@ -148,7 +156,7 @@ class Rig:
         if stiction is None and coulomb is not None:
             # Coulomb given alone: breakaway at least Coulomb (no stiction of its own).
             self.stiction = np.maximum(self.stiction, self.coulomb)
-        if np.any(self.stiction < self.coulomb):
+        if (self.stiction < self.coulomb).any():
             raise ValueError("stiction (breakaway torque) must be >= coulomb for every joint, got "
                              f"stiction {self.stiction.tolist()} and coulomb {self.coulomb.tolist()} N m")
         jm = P.rotor_inertia if rotor_inertia is None else rotor_inertia
@@ -156,7 +164,7 @@ class Rig:
         if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
         self.substeps = int(substeps)
-        if not (np.isfinite(stop_margin) and robot.singular_tol <= stop_margin < 1):
+        if not (math.isfinite(stop_margin) and robot.singular_tol <= stop_margin < 1):
             raise ValueError(f"stop_margin must be in [singular_tol, 1), got {stop_margin!r}")
         self.stop_margin = float(stop_margin)
         self.dac_bits = int(P.dac_bits)
@@ -167,9 +175,9 @@ class Rig:
         self.joint_limits = None if limits is None else np.asarray(limits, float).reshape(2, 2)
         start = P.calibration_pose if q0 is None else q0
         start = np.asarray(start, float)
-        if start.shape[-1:] != (2,) or not np.all(np.isfinite(start)):
+        if start.shape[-1:] != (2,) or not validation.all_finite(start):
             raise ValueError(f"q0 must be finite active angles (..., 2) in rad, got {q0!r}")
-        self.q = np.broadcast_to(start, shape).copy()
+        self.q = start.copy() if start.shape == shape else np.broadcast_to(start, shape).copy()
         self._check_start()
         self.qd = np.zeros(shape)
         self.zero = self.q.copy()
@@ -185,7 +193,30 @@ class Rig:
             self._engine = c_rig_engine(self, required=(engine == "c"))
 
     def _check_start(self):
-        """Refuse a start pose outside the workspace, at the stop or outside the joint ranges."""
+        """Refuse a start pose outside the workspace, at the stop or outside the joint ranges.
+
+        A pose found clear is remembered per robot (with the model's parameters, assembly mode,
+        stop margin and pose as the key), so rigs built again at the same start skip the model
+        evaluation; a refused one is evaluated every time (and raises)."""
+        robot = self.robot
+        key = (id(robot._backend), self._p.tobytes(), float(robot.assembly), float(self.stop_margin), self.q.shape,
+               self.q.tobytes())
+        known = _CLEAR_STARTS.get(robot)
+        # The entry holds the backend it names by id (so that id cannot be another's meanwhile).
+        if known is None or known.get(key) is not robot._backend:
+            self._check_workspace()
+            known = _CLEAR_STARTS.setdefault(robot, {})
+            if len(known) >= _MAX_CLEAR_STARTS:
+                known.clear()
+            known[key] = robot._backend
+        if self.joint_limits is not None:
+            lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
+            if np.any((self.q < lo) | (self.q > hi)):
+                raise ValueError(f"the rig's start pose {self.q.tolist()} rad lies outside the joint limits "
+                                 f"{self.joint_limits.tolist()} rad")
+
+    def _check_workspace(self):
+        """The start pose in the workspace with |sin| >= stop_margin, else the typed error of the first bad rig."""
         out, status = self._terms_raw(self.q, np.zeros_like(self.q), self._p, float(self.robot.assembly), self.stop_margin)
         bad = (status != 0) | ~np.isfinite(out).all(axis=-1)
         if np.any(bad):
@@ -193,11 +224,6 @@ class Rig:
             cls = STATUS_ERRORS.get(int(np.asarray(status)[first]), SingularityError)
             raise cls(self.q[first], first, int(np.count_nonzero(bad)),
                       f"the rig's start pose q0 must lie in the workspace with |sin| >= stop_margin = {self.stop_margin:g}")
-        if self.joint_limits is not None:
-            lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
-            if np.any((self.q < lo) | (self.q > hi)):
-                raise ValueError(f"the rig's start pose {self.q.tolist()} rad lies outside the joint limits "
-                                 f"{self.joint_limits.tolist()} rad")
 
     @property
     def dac_range(self) -> float:

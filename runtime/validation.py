@@ -27,7 +27,7 @@ import numpy as np
 
 from .errors import ArgumentError, NonFiniteError, RunTooLargeError, ShapeError
 
-__all__ = ["real_array", "split_mask", "remask", "agree", "agree_states", "fit", "batch_shape", "whole_number",
+__all__ = ["all_finite", "all_finite_nonnegative", "real_array", "split_mask", "remask", "agree", "agree_states", "fit", "batch_shape", "whole_number",
            "positive_number", "choice", "nonnegative_gains", "finite_result", "check_singular_tol", "available_memory",
            "run_bytes", "log_rows", "check_run_size", "check_controller_period", "simulation_arguments",
            "rig_arguments", "rig_run_arguments", "controller_arguments", "robot_arguments", "sign", "mode_pair", "MAX_STEPS",
@@ -53,6 +53,26 @@ def _kind_error(name, what, arr, value):
     if arr.dtype.kind == "b":
         return ArgumentError(name, f"{name} must be numbers ({what}), got booleans {_short(value)}")
     return ArgumentError(name, f"{name} must be an array of numbers ({what}), got {_short(value)}")
+
+
+#: Arrays of at most this many entries are checked entry by entry in Python (a few hundred ns)
+#: rather than by NumPy reductions (a few us each, mostly call overhead): the same verdicts.
+_SMALL = 16
+
+
+def all_finite(arr: np.ndarray) -> bool:
+    """Every entry of a float64 array finite."""
+    if arr.size <= _SMALL:
+        return all(map(math.isfinite, arr.ravel().tolist()))
+    return bool(np.isfinite(arr).all())
+
+
+def all_finite_nonnegative(arr: np.ndarray) -> bool:
+    """Every entry of a float64 array finite and >= 0 (-0.0 counts as 0)."""
+    if arr.size <= _SMALL:
+        values = arr.ravel().tolist()
+        return all(map(math.isfinite, values)) and (not values or min(values) >= 0)
+    return bool(np.isfinite(arr).all()) and not np.any(arr < 0)
 
 
 def _short(value) -> str:
@@ -87,7 +107,7 @@ def real_array(value, name: str, what: str, size: int | None = None, finite: boo
     arr = np.asarray(arr, dtype=np.float64)
     if size is not None and (arr.ndim == 0 or arr.shape[-1] != size):
         raise ArgumentError(name, f"{name} must have shape (..., {size}) ({what}), got shape {arr.shape}")
-    if finite and not np.isfinite(arr).all():
+    if finite and not all_finite(arr):
         bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
         raise ArgumentError(name, f"{name} must be finite ({what}); got {arr[bad]} at index {bad}")
     return arr
@@ -125,6 +145,12 @@ def agree(target: tuple | None = None, target_name: str = "", **arrays) -> tuple
     exactly; ``target_name`` says whose shape that is (e.g. "the rig's batch (3,)").
     """
     shapes = {k: tuple(np.shape(v)) if not isinstance(v, tuple) else v for k, v in arrays.items() if v is not None}
+    if target is not None and all(s == target for s in shapes.values()):
+        return tuple(target)  # each already the target's shape (the common case): nothing to broadcast
+    if target is None and shapes:
+        first = next(iter(shapes.values()))
+        if all(s == first for s in shapes.values()):
+            return first
     if target is not None:
         bad = {}
         for k, s in shapes.items():
@@ -187,7 +213,7 @@ def nonnegative_gains(what: str, **gains) -> tuple:
         arr = real_array(g, name, what, finite=False)
         if arr.ndim and arr.shape[-1] not in (1, 2):
             raise ArgumentError(name, f"{name} must be a scalar or of shape (..., 2) ({what}), got shape {arr.shape}")
-        if not np.isfinite(arr).all() or np.any(arr < 0):
+        if not all_finite_nonnegative(arr):
             raise ArgumentError(name, f"{name} must be finite and >= 0 ({what}), got "
                                       f"{arr.tolist() if arr.size < 7 else arr}")
         out.append(arr)
@@ -415,7 +441,7 @@ def rig_arguments(batch, robot=None, q0=None, drive="thesis", engine="auto", enc
     for name, value in per_rig.items():
         if value is not None:
             arr = fit(value, target, name, "per rig and joint", whose, finite=False)
-            if not np.isfinite(arr).all() or np.any(arr < 0):
+            if not all_finite_nonnegative(arr):
                 raise ArgumentError(name, f"{name} must be finite and >= 0 (per rig and joint), got {_short(value)}")
     choice(drive, "drive", ("thesis", "voltpaq"))
     choice(engine, "engine", ("auto", "c", "numpy"))
@@ -434,7 +460,8 @@ def rig_arguments(batch, robot=None, q0=None, drive="thesis", engine="auto", enc
     stiction, coulomb = per_rig.get("stiction"), per_rig.get("coulomb")
     if stiction is not None and robot is not None:
         floor = np.asarray(robot.parameters.coulomb if coulomb is None else coulomb, float)
-        if np.any(np.broadcast_to(np.asarray(stiction, float), target) < np.broadcast_to(floor, target)):
+        # Both fit the target: compared as they broadcast, the same pairs as at the target's shape.
+        if np.asarray(np.asarray(stiction, float) < floor).any():
             raise ArgumentError("stiction", f"stiction (breakaway torque) must be >= coulomb for every joint, got "
                                             f"stiction {_short(stiction)} and coulomb {_short(floor.tolist())} N m")
     return batch
@@ -459,7 +486,7 @@ def rig_run_arguments(rig, controller, setpoint, duration, velocity_cutoff=50.0,
         agree(shape, f"the rig's batch {rig.batch} (or a series (n_samples + 1,) + {shape})", setpoint=sp.shape)
     for name in ("kp", "ki", "kd", "reflected"):
         g = getattr(controller, name, None)
-        if isinstance(g, np.ndarray):
+        if isinstance(g, np.ndarray) and g.shape != shape:
             agree(shape, f"the rig's batch {rig.batch}", **{f"controller.{name}": g.shape})
     if _is_a(controller, "fivebar.runtime.control", "Registered"):
         controller.sampled_rows(shape)  # its per-sample inputs' rows (the feed-forward) against the batch
