@@ -53,6 +53,57 @@ __all__ = ["Rig", "RigLog", "STOP_MARGIN", "REST_RATE"]
 #: Joints slower than this (rad/s) count as at rest for sticking.
 REST_RATE = 1e-3
 
+#: Rigs built before, per robot: key (_template_key) -> (the robot's parameters and backend then,
+#: the rig's attributes but the robot's own and the engine). Bounded; gone with the robot.
+_TEMPLATES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_MAX_TEMPLATES = 64
+#: The attributes of a rig that are the robot's (set from it on a copy, never kept).
+_ROBOTS_OWN = ("robot", "_p", "_engine")
+#: What a kept rig's attributes may be: immutable values, arrays (copied for each rig) and the
+#: backend's functions; a rig with anything else is not kept.
+_KEEPABLE = (type(None), bool, int, float, str, tuple, np.ndarray, np.floating, np.integer)
+
+
+class _NotKeyable(Exception):
+    pass
+
+
+def _value_key(v):
+    """An argument as part of a template key: its type with it (1, 1.0 and True differ; so do
+    0.0 and -0.0, by their hex), for None, strings, Python numbers and tuples of them."""
+    t = type(v)
+    if v is None or t is str or t is int or t is bool:
+        return (t, v)
+    if t is float:
+        return (t, v.hex())
+    if t is tuple:
+        return (t, tuple(_value_key(x) for x in v))
+    raise _NotKeyable
+
+
+def _template_key(cls, robot, *args):
+    """The key of a rig's arguments and the robot's state it reads (parameter vector, modes),
+    or None when an argument is not a plain value (an array, a list: such rigs are built each time)."""
+    if validation.MEMORY_BUDGET is not None:
+        return None
+    try:
+        return (cls, tuple(_value_key(a) for a in args), id(robot._backend), robot._p.tobytes(),
+                _value_key(robot.assembly), _value_key(robot.singular_tol), id(robot.parameters))
+    except _NotKeyable:
+        return None
+
+
+def _keep_template(rig, key) -> None:
+    state = {k: v for k, v in rig.__dict__.items() if k not in _ROBOTS_OWN}
+    if not all(isinstance(v, _KEEPABLE) or callable(v) for v in state.values()):
+        return
+    known = _TEMPLATES.setdefault(rig.robot, {})
+    if len(known) >= _MAX_TEMPLATES:
+        known.clear()
+    known[key] = (rig.robot.parameters, rig.robot._backend, {k: v.copy() if type(v) is np.ndarray else v
+                                                            for k, v in state.items()})
+
+
 #: Start poses found in the workspace, per robot: key (backend, parameters, assembly, stop
 #: margin, poses) -> the backend (see Rig._check_start). Bounded; gone with the robot.
 _CLEAR_STARTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
@@ -75,7 +126,9 @@ class RigLog:
 
 def _nonnegative(value, shape, name):
     arr = np.array(value, dtype=float)
-    if arr.shape != shape:
+    if arr.ndim == 0:
+        arr = np.full(shape, arr)
+    elif arr.shape != shape:
         arr = np.broadcast_to(arr, shape).copy()
     if not validation.all_finite_nonnegative(arr):
         raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
@@ -116,6 +169,10 @@ class Rig:
                  encoder_side: str = "joint", stop_margin: float = STOP_MARGIN, engine: str = "auto"):
         if not isinstance(robot, Robot):
             raise TypeError(f"robot must be a fivebar Robot, got {type(robot).__name__}")
+        key = _template_key(type(self), robot, batch, q0, drive, viscous, coulomb, stiction, rotor_inertia, substeps, sample_rate,
+                            counts_per_rev, encoder_side, stop_margin, engine)
+        if key is not None and self._from_template(robot, key, engine):
+            return
         batch = validation.rig_arguments(batch, robot, q0, drive, engine, encoder_side, substeps, sample_rate, counts_per_rev,
                                          stop_margin, viscous=viscous, coulomb=coulomb, stiction=stiction,
                                          rotor_inertia=rotor_inertia)
@@ -156,7 +213,7 @@ class Rig:
         if stiction is None and coulomb is not None:
             # Coulomb given alone: breakaway at least Coulomb (no stiction of its own).
             self.stiction = np.maximum(self.stiction, self.coulomb)
-        if (self.stiction < self.coulomb).any():
+        if not validation.all_finite_nonnegative(self.stiction - self.coulomb):
             raise ValueError("stiction (breakaway torque) must be >= coulomb for every joint, got "
                              f"stiction {self.stiction.tolist()} and coulomb {self.coulomb.tolist()} N m")
         jm = P.rotor_inertia if rotor_inertia is None else rotor_inertia
@@ -191,6 +248,25 @@ class Rig:
         self._engine = None
         if engine == "c" or (engine == "auto" and robot.backend == "c"):
             self._engine = c_rig_engine(self, required=(engine == "c"))
+        if key is not None:
+            _keep_template(self, key)
+
+    def _from_template(self, robot, key, engine) -> bool:
+        """Become a copy of the rig built before from the same robot and arguments (see
+        _template_key): its settings, fresh copies of its arrays, the robot's own parameter
+        vector, a new engine. False when there is none."""
+        entry = _TEMPLATES.get(robot, {}).get(key)
+        if entry is None or entry[0] is not robot.parameters or entry[1] is not robot._backend:
+            return False
+        state = entry[2]
+        # The one check that depends on the moment (the memory there is now), as rig_arguments makes it.
+        validation.check_run_size("Rig", 1, state["batch"], 16, "make the batch smaller", "batch",
+                                  noun="the state of this batch of rigs")
+        self.__dict__.update({k: v.copy() if type(v) is np.ndarray else v for k, v in state.items()})
+        self.robot, self._p, self._engine = robot, robot._p, None
+        if engine == "c" or (engine == "auto" and robot.backend == "c"):
+            self._engine = c_rig_engine(self, required=(engine == "c"))
+        return True
 
     def _check_start(self):
         """Refuse a start pose outside the workspace, at the stop or outside the joint ranges.
