@@ -248,24 +248,6 @@ class CRigEngine:
                rig.substeps, rig.dac_lsb, rig.dac_codes, rig.counts_per_rev)
         return _cached_config(key, self._config, rig.robot._p)
 
-    def _state(self):
-        rig = self.rig
-        B = int(np.prod(rig.batch, dtype=np.int64)) if rig.batch else 1
-        st = {name: np.ascontiguousarray(getattr(rig, name), dtype=np.float64).reshape(B, 2).copy()
-              for name in ("q", "qd", "q_safe", "volts", "viscous", "coulomb", "stiction", "reflected", "zero")}
-        st["stuck"] = np.ascontiguousarray(rig.stuck, dtype=np.intc).reshape(B, 2).copy()
-        st["stop_hits"] = np.ascontiguousarray(rig.stop_hits, dtype=np.int64).reshape(B).copy()
-        return B, st
-
-    def _store(self, st):
-        rig = self.rig
-        shape = rig.batch + (2,)
-        rig.q = st["q"].reshape(shape)
-        rig.qd = st["qd"].reshape(shape)
-        rig.q_safe = st["q_safe"].reshape(shape)
-        rig.stuck = st["stuck"].reshape(shape).astype(bool)
-        rig.stop_hits = st["stop_hits"].reshape(rig.batch)
-
     _FIELDS = ("q", "qd", "q_safe", "volts", "viscous", "coulomb", "stiction", "reflected")
 
     @staticmethod
@@ -349,6 +331,7 @@ class CRigEngine:
     #: The rig's per-run arrays in rig_io's order (generated/loop_abi.py FIELD_ORDER), the
     #: doubles of them; then "stuck" (int) and "stop_hits" (int64).
     _STATE_DOUBLES = ABI.FIELD_ORDER["rig_io"][:-2]
+    assert _STATE_DOUBLES[:4] == ("q", "qd", "q_safe", "volts")  # the rows the rig takes back
 
     def run(self, controller, setpoint, n: int, velocity_cutoff: float, log_every: int = 1) -> Trajectory:
         rig = self.rig
@@ -375,20 +358,16 @@ class CRigEngine:
             row[...] = given[g] if g in given else 0.0
         block[n_state + n_gains] = getattr(controller, "reflected", 0.0)
         block[n_state + n_gains + 1:] = sp
-        flat = block.reshape(len(block), B, 2)
-        st = dict(zip(names, flat))
-        gains = dict(zip(registry.GAINS, flat[n_state:]))
-        refl, sp = flat[n_state + n_gains], flat[n_state + n_gains + 1:]
         # stuck and status (int), stop_hits and failed_at (int64): one block of each kind
         small = np.empty(3 * B, dtype=np.intc)
-        st["stuck"] = small[:2 * B].reshape(B, 2)
-        st["stuck"][...] = np.reshape(rig.stuck, (B, 2))
+        stuck = small[:2 * B].reshape(shape)
+        stuck[...] = rig.stuck
         status = small[2 * B:]
         status[...] = 0
         wide = np.empty((2, B), dtype=np.int64)
-        st["stop_hits"], failed_at = wide[0], wide[1]
-        wide[0] = np.reshape(rig.stop_hits, B)
-        wide[1] = 0
+        hits, failed_at = wide[0].reshape(rig.batch), wide[1]
+        hits[...] = rig.stop_hits
+        failed_at[...] = 0
         # The registry's per-sample inputs (e.g. the feed-forward ff): (n_x, B, 2) each, fields x and n_x.
         sampled = {x: np.ascontiguousarray(a, dtype=np.float64).reshape(len(a), B, 2)
                    for x, a in sampled_rows(controller, shape).items()}
@@ -397,14 +376,15 @@ class CRigEngine:
         velocity_alpha = float(filter_coefficient(velocity_cutoff, dt))
         keep = _log_grid(n, log_every)
         n_log = len(keep)
-        logs = [np.empty((n_log, B, 2)) for _ in range(3)]
-        q_log, qd_log, u_log = logs
+        log_shape = (n_log,) + shape
+        q_log, qd_log, u_log = np.empty(log_shape), np.empty(log_shape), np.empty(log_shape)
         controller.reset()
         fn = self.loop._rig_run_lanes if (spec["needs"] == "none" and B > 1 and self.lanes) else self.loop._rig_run
         cfg = self._shared_config()
         base, row, sb, wb = _addr(block), B * 16, _addr(small), _addr(wide)
-        io = ABI.RigIo(*(base + k * row for k in range(n_state)), sb, wb)
-        ctl = ABI.Controller(ctrl=spec["code"], **{g: base + (n_state + k) * row for k, g in enumerate(registry.GAINS)},
+        io = ABI.RigIo(*range(base, base + n_state * row, row), sb, wb)
+        at = base + n_state * row
+        ctl = ABI.Controller(ctrl=spec["code"], **dict(zip(registry.GAINS, range(at, at + n_gains * row, row))),
                              alpha=float(getattr(controller, "alpha", 1.0)), c_ktt=float(controller.ktt),
                              c_N=1.0 if type(controller) is PID else float(controller.N),
                              v_limit=float(controller.v_limit), ctrl_reflected=base + (n_state + n_gains) * row,
@@ -414,19 +394,23 @@ class CRigEngine:
                             sp=base + (n_state + n_gains + 1) * row, q_log=_addr(q_log), qd_log=_addr(qd_log),
                             u_log=_addr(u_log), status=sb + 2 * B * small.itemsize, failed_at=wb + B * 8)
         if fn is self.loop._rig_run_lanes and B >= 2 * LANE_ALIGN and thread_count(self.threads) > 1:
-            _run_lane_groups(fn, B, cfg, st, ctl, record, gains, refl, sp, (q_log, qd_log, u_log), status, failed_at,
+            flat = block.reshape(len(block), B, 2)
+            st = dict(zip(names, flat))
+            st["stuck"], st["stop_hits"] = small[:2 * B].reshape(B, 2), wide[0]
+            _run_lane_groups(fn, B, cfg, st, ctl, record, dict(zip(registry.GAINS, flat[n_state:])),
+                             flat[n_state + n_gains], flat[n_state + n_gains + 1:],
+                             tuple(a.reshape(n_log, B, 2) for a in (q_log, qd_log, u_log)), status, failed_at,
                              n_log, self.threads, sampled)
         else:
             fn(B, ctypes.byref(cfg), ctypes.byref(io), ctypes.byref(ctl), ctypes.byref(record))
         # The rig keeps its rows of the block (views, no copies).
-        rig.q, rig.qd, rig.q_safe, rig.volts = (block[names.index(k)] for k in ("q", "qd", "q_safe", "volts"))
-        rig.stuck = st["stuck"].reshape(shape).astype(bool)
-        rig.stop_hits = st["stop_hits"].reshape(rig.batch)
+        rig.q, rig.qd, rig.q_safe, rig.volts = block[0], block[1], block[2], block[3]
+        rig.stuck = stuck.astype(bool)
+        rig.stop_hits = hits
         rig.t += n * dt
         t = keep * dt
-        traj = Trajectory(t, q_log.reshape((n_log,) + shape), qd_log.reshape((n_log,) + shape),
-                          u_log.reshape((n_log,) + shape))
-        if status.any():
+        traj = Trajectory(t, q_log, qd_log, u_log)
+        if (any(status.tolist()) if B <= 16 else status.any()):
             first = int(np.argmax(status != 0))
             k = int(failed_at[first])
             where = tuple(int(i) for i in np.unravel_index(first, rig.batch)) if rig.batch else ()

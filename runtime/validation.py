@@ -144,7 +144,8 @@ def agree(target: tuple | None = None, target_name: str = "", **arrays) -> tuple
     With ``target`` (a full shape, batch + entries), every array must broadcast *to* it
     exactly; ``target_name`` says whose shape that is (e.g. "the rig's batch (3,)").
     """
-    shapes = {k: tuple(np.shape(v)) if not isinstance(v, tuple) else v for k, v in arrays.items() if v is not None}
+    shapes = {k: v if isinstance(v, tuple) else v.shape if type(v) is np.ndarray else tuple(np.shape(v))
+              for k, v in arrays.items() if v is not None}
     if target is not None and all(s == target for s in shapes.values()):
         return tuple(target)  # each already the target's shape (the common case): nothing to broadcast
     if target is None and shapes:
