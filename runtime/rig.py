@@ -16,11 +16,15 @@ Chain, per joint i (channel 0 <-> joint 11, channel 1 <-> joint 21):
   torque tau_s >= tau_c (a joint at rest stays at rest while the torque that would move
   it is below tau_s);
 - mechanical stops: the mechanism cannot be driven into its parallel singularity (links 13
-  and 23 aligned): a step that would bring |sin(angle between them)| below ``stop_margin``
-  at any RK4 stage ends against the stop -- the rig stays at its last pose clear of the stop,
-  at rest (an inelastic stop). Joint ranges from the description (``[limits]``), when it gives
-  them, are stops too: a joint that reaches its limit stays there, at rest, while pushed.
-  A rig therefore never fails for configuration reasons; ``stop_hits`` counts the events;
+  and 23 aligned): g(q) = |sin(angle between them)| >= ``stop_margin`` is a unilateral
+  constraint (derive/laws.py rig_impact, rig_slide, rig_settle): an inelastic impact removes
+  only the rate into the stop, in the mass metric; pushed into it the robot slides along it
+  (one degree of freedom, the joints' friction projected on it: it can stop and hold the
+  slide); pulled off, it leaves; the pose is kept on g >= stop_margin. Joint ranges from the
+  description (``[limits]``), when it gives them, are stops per joint: a joint that reaches
+  its limit stays there, at rest, while pushed (the other joint taking the stop's reaction
+  in the mass metric). A rig therefore never fails for configuration reasons; ``stop_hits``
+  counts the substeps spent at a stop;
 - encoders: counts_per_rev per joint revolution, zero at the pose the rig starts in
   (the calibration pose of Table 14 by default), positive along positive psi.
 
@@ -183,6 +187,7 @@ class Rig:
         P = robot.parameters
         self.robot = robot
         self._terms_raw = robot._backend.function("reduced_terms")
+        self._measure_raw = robot._backend.function("singularity_measure")
         self._p = robot._p
         try:
             self.batch = tuple(int(b) for b in batch)
@@ -238,7 +243,7 @@ class Rig:
         self._check_start()
         self.qd = np.zeros(shape)
         self.zero = self.q.copy()
-        self.q_safe = self.q.copy()  # where the last accepted step started
+        self.q_safe = self.q.copy()  # the last pose known clear of the stop (a failed contact returns there)
         self.volts = np.zeros(shape)
         self.gravity_on = (P.gx, P.gy) != (0.0, 0.0)
         self.t = 0.0
@@ -388,7 +393,7 @@ class Rig:
         for name, arr in pairs.items():
             arr = np.broadcast_to(np.asarray(arr, dtype=float), shape)
             s[f"{name}0"], s[f"{name}1"] = arr[..., 0].copy(), arr[..., 1].copy()
-        for name in ("crossed0", "crossed1", "slow0", "slow1"):
+        for name in ("crossed0", "crossed1", "slow0", "slow1", "contact"):
             s[name] = np.zeros(self.batch)
         s["hits"] = np.asarray(self.stop_hits, dtype=float).copy()
         return s
@@ -438,6 +443,8 @@ class Rig:
                 else:
                     laws.rig_nostick(c, s)
                 laws.rig_rk4(c, s, self._terms_raw)
+                if np.any(s["contact"] > 0.5):
+                    laws.rig_contact(c, s, self._terms_raw, self._measure_raw)
                 if np.all((s["stuck0"] > 0.5) & (s["stuck1"] > 0.5)):
                     break
 

@@ -24,11 +24,13 @@ needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler 
 
 def test_generation_is_deterministic_under_any_hash_seed(tmp_path):
     """`make regenerate` into two folders under PYTHONHASHSEED=1 and =2: the same bytes, and
-    the same as the committed generated/ (one interpreter each: no re-execution)."""
+    the same as the committed generated/ (one interpreter each: no re-execution). The first
+    derives in one process (FIVEBAR_REGEN_JOBS=1), the second in a worker process per
+    variant: the parallel regeneration writes the same bytes as the sequential one."""
     outs = []
-    for seed in ("1", "2"):
+    for seed, jobs in (("1", "1"), ("2", "2")):
         out = tmp_path / f"seed{seed}"
-        env = dict(os.environ, PYTHONHASHSEED=seed)
+        env = dict(os.environ, PYTHONHASHSEED=seed, FIVEBAR_REGEN_JOBS=jobs)
         subprocess.run([sys.executable, "-m", "fivebar.derive.regenerate", "--quiet", "--out", str(out)],
                        env=env, check=True, capture_output=True, text=True)
         outs.append(out)
@@ -132,8 +134,11 @@ def test_unknown_model_and_backend():
 def test_opcount_report_lists_every_function():
     text = (GENERATED / "opcount.md").read_text()
     import fivebar.generated.physical_model as m
+    from fivebar.derive.baseline import BEFORE_STAGING
     for name in m.FUNCTIONS:
-        row = re.search(rf"\| physical \| `{name}` \| (\d+) \| (\d+) \|", text)
+        # A function newer than the baseline (singularity_measure) has no counts from before the staging.
+        old = r"(\d+) \| (\d+)" if ("physical", name) in BEFORE_STAGING else r"- \| -"
+        row = re.search(rf"\| physical \| `{name}` \| {old} \| (\d+) \|", text)
         assert row, name
 
 

@@ -33,10 +33,10 @@ def test_the_rig_laws_are_written_only_in_the_derivation():
         assert word not in template, word
     for word in ("friction_torque(", "np.clip(self.q", "need =", "q_new", "rk4_combine("):
         assert word not in rig, word
-    for block in ("slow", "stick", "nostick", "rk4"):
+    for block in ("slow", "stick", "nostick", "rk4", "contact"):
         assert f"laws.rig_{block}(" in rig
         assert f"{{{{ prefix }}}}_rig_{block}(" in template and f"{{{{ prefix }}}}_rig_{block}_lanes(" in template
-    assert laws.RIG_BLOCKS == ("slow", "stick", "nostick", "rk4")
+    assert laws.RIG_BLOCKS == ("slow", "stick", "nostick", "rk4", "contact")
     loop = _source("generated/physical_loop.c")
     # Each block printed twice in C (one run, the lanes), from the one program.
     for block in laws.RIG_BLOCKS:
@@ -64,7 +64,12 @@ def test_lanes_and_one_run_at_a_time_agree_with_sticking_and_stops(robot):
         traj = run_on_rig(rig, pid, sp, 0.4)
         out[lanes] = (traj, rig.stop_hits.copy(), rig.stuck.copy())
     (a, hits_a, stuck_a), (b, hits_b, stuck_b) = out[True], out[False]
-    assert np.abs(a.q - b.q).max() <= 1e-12 and np.abs(a.u - b.u).max() <= 1e-12
+    # Equal but for rounding: the fused multiply-adds the compiler places differently in the lane
+    # loops and the scalar block, and the scalar block's RK4 stages taking sin and cos by rotation
+    # from the substep's start (sincos_step, within 1.6e-16 of sin/cos). Runs sliding along the
+    # singularity stop carry that rounding for 0.4 s: 1.6e-12 rad measured with FMA alone,
+    # 1.4e-11 rad with the rotation too.
+    assert np.abs(a.q - b.q).max() <= 1e-10 and np.abs(a.u - b.u).max() <= 1e-10
     assert np.array_equal(hits_a, hits_b) and np.array_equal(stuck_a, stuck_b)
     assert hits_a.max() > 0  # the stop was met
     assert stuck_a.any() or np.any(np.all(a.qd[-50:] == 0.0, axis=0))  # and joints stuck
@@ -90,7 +95,7 @@ def test_the_numpy_rig_runs_the_same_program_as_the_c_loop(robot):
     assert np.all(q1 >= lo - 1e-12) and np.all(q1 <= hi + 1e-12)
 
 
-@pytest.mark.parametrize("block", ["slow", "stick", "nostick", "rk4"])
+@pytest.mark.parametrize("block", ["slow", "stick", "nostick", "rk4", "contact"])
 def test_each_block_is_printed_branch_free_for_the_lanes(block):
     """The lane print has no if: selects only (what lets the compiler vectorise it)."""
     loop = _source("generated/thesis_loop.c")
