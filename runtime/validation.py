@@ -306,7 +306,10 @@ def check_run_size(caller: str, rows, batch: tuple, arrays: int, advice: str, ar
 def _is_a(obj, module: str, name: str) -> bool:
     """isinstance(obj, module.name) without importing the module: validation sits below the
     rig, the robot and the controllers, which all import it (no import circle)."""
-    return any(c.__name__ == name and c.__module__ == module for c in type(obj).__mro__)
+    cls = type(obj)
+    if cls.__name__ == name and cls.__module__ == module:  # the class itself (the common case)
+        return True
+    return any(c.__name__ == name and c.__module__ == module for c in cls.__mro__)
 
 
 def check_controller_period(controller, sample_rate: float) -> None:
