@@ -21,12 +21,17 @@ SETTINGS = {
     "voltpaq": dict(substeps=4, drive="voltpaq", viscous=0.002),
     "slow board": dict(substeps=3, sample_rate=500.0, stop_margin=0.08),
     "from a pose": dict(substeps=5, q0=(2.2, 0.9)),
+    # toward the stop (set-point (175, 5) deg): two runs that differ in the stop margin alone
+    "into the stop": dict(substeps=10, setpoint=np.radians([175.0, 5.0])),
+    "into a wider stop": dict(substeps=10, setpoint=np.radians([175.0, 5.0]), stop_margin=0.3),
 }
 
 
 def _run(robot, settings):
+    settings = dict(settings)
+    setpoint = settings.pop("setpoint", Q)
     rig = Rig(robot, **settings)
-    traj = run_on_rig(rig, PID(*GAINS, dt=1.0 / rig.sample_rate), Q, 0.3)
+    traj = run_on_rig(rig, PID(*GAINS, dt=1.0 / rig.sample_rate), setpoint, 0.3)
     return np.concatenate([traj.t, traj.q.ravel(), traj.qd.ravel(), traj.u.ravel(), rig.q, rig.qd,
                            np.asarray(rig.stop_hits, float).ravel()])
 
@@ -44,11 +49,12 @@ def alone():
 def test_rigs_built_alternately_give_what_each_gives_alone(alone):
     robot = Robot.default(backend="c")
     for name in ["friction", "frictionless", "friction", "voltpaq", "slow board", "frictionless", "from a pose",
-                 "voltpaq", "friction", "slow board"]:
+                 "into the stop", "into a wider stop", "voltpaq", "friction", "into the stop", "slow board"]:
         assert _same_bits(_run(robot, SETTINGS[name]), alone[name]), name
     # The settings do make a difference (else the test above could not fail).
     assert not _same_bits(alone["friction"], alone["frictionless"])
     assert not _same_bits(alone["friction"], alone["slow board"])
+    assert not _same_bits(alone["into the stop"], alone["into a wider stop"])
 
 
 def test_a_rig_built_again_owns_fresh_arrays_at_its_start():
