@@ -45,9 +45,12 @@ def _addr(a: np.ndarray) -> int:
 
 def _log_grid(steps: int, log_every: int) -> np.ndarray:
     """runs.log_steps as an int64 array (the same steps), without a list of every row."""
-    keep = np.arange(0, steps + 1, log_every, dtype=np.int64)
-    if keep[-1] != steps:
-        keep = np.append(keep, np.int64(steps))
+    every = steps // log_every + 1
+    if steps % log_every == 0:
+        return np.arange(0, steps + 1, log_every, dtype=np.int64)
+    keep = np.empty(every + 1, dtype=np.int64)  # and the last step, off the grid
+    keep[:every] = np.arange(0, steps + 1, log_every, dtype=np.int64)
+    keep[every] = steps
     return keep
 
 
@@ -156,7 +159,8 @@ class LoopEngine:
 
     def _integrate(self, q0, qd0, sp, kp, ki, kd, tau0, ideal, N, dt, steps, log_every):
         robot = self.robot
-        shape = np.broadcast_shapes(np.shape(q0), np.shape(qd0), np.shape(sp), np.shape(kp), np.shape(tau0))
+        shapes = [a.shape if type(a) is np.ndarray else np.shape(a) for a in (q0, qd0, sp, kp, tau0)]
+        shape = shapes[0] if shapes.count(shapes[0]) == len(shapes) else np.broadcast_shapes(*shapes)
         batch = shape[:-1]
         B = int(np.prod(batch, dtype=np.int64)) if batch else 1
         # The seven per-run inputs in one block of doubles (ideal_io's order q0 .. tau0), each
@@ -176,11 +180,11 @@ class LoopEngine:
         cfg = _ideal_config(robot, bool(ideal), float(N), float(dt), int(steps), int(log_every), n_log)
         base, row = _addr(inputs), B * 16
         ib = _addr(ints)
-        io = ABI.IdealIo(*(base + k * row for k in range(7)), *(_addr(a) for a in logs), _addr(status), ib, ib + B * 8)
+        io = ABI.IdealIo(*range(base, base + 7 * row, row), *(_addr(a) for a in logs), _addr(status), ib, ib + B * 8)
         self._ideal(B, ctypes.byref(cfg), ctypes.byref(io))
         t_log = keep * dt
         q_log, qd_log, tau_log = (a.reshape((n_log,) + shape) for a in (q_log, qd_log, tau_log))
-        if not status.any():
+        if not (any(status.tolist()) if B <= 16 else status.any()):
             return Trajectory(t_log, q_log, qd_log, tau_log)
         n = int(last_row.max()) + 1 if status.all() else n_log
         status_b = status.reshape(batch)

@@ -101,3 +101,13 @@ def test_ideal_runs_alternately_give_what_each_gives_alone():
     robot = Robot.default(backend="c")
     for i in [0, 1, 0, 2, 1, 2]:
         assert _same_bits(ideal(robot, cases[i]), alone[i]), cases[i]
+
+
+def test_the_engines_log_grid_is_the_log_steps_list():
+    """engine._log_grid (an int64 arange, no list of every row) keeps the steps runs.log_steps lists."""
+    from fivebar.runtime.engine import _log_grid
+    from fivebar.runtime.runs import log_steps
+    for steps in list(range(0, 40)) + [2999, 3000, 30000]:
+        for every in (1, 2, 3, 7, 10, 64, 40000):
+            grid = _log_grid(steps, every)
+            assert grid.dtype == np.int64 and grid.tolist() == log_steps(steps, every), (steps, every)
