@@ -43,6 +43,11 @@ def _addr(a: np.ndarray) -> int:
         return a.ctypes.data
 
 
+def _rows(base: int, n: int, row: int):
+    """The addresses of n consecutive rows of ``row`` bytes from ``base`` (all ``base`` for an empty batch)."""
+    return range(base, base + n * row, row) if row else (base,) * n
+
+
 def _log_grid(steps: int, log_every: int) -> np.ndarray:
     """runs.log_steps as an int64 array (the same steps), without a list of every row."""
     every = steps // log_every + 1
@@ -180,7 +185,7 @@ class LoopEngine:
         cfg = _ideal_config(robot, bool(ideal), float(N), float(dt), int(steps), int(log_every), n_log)
         base, row = _addr(inputs), B * 16
         ib = _addr(ints)
-        io = ABI.IdealIo(*range(base, base + 7 * row, row), *(_addr(a) for a in logs), _addr(status), ib, ib + B * 8)
+        io = ABI.IdealIo(*_rows(base, 7, row), *(_addr(a) for a in logs), _addr(status), ib, ib + B * 8)
         self._ideal(B, ctypes.byref(cfg), ctypes.byref(io))
         t_log = keep * dt
         q_log, qd_log, tau_log = (a.reshape((n_log,) + shape) for a in (q_log, qd_log, tau_log))
@@ -386,9 +391,9 @@ class CRigEngine:
         fn = self.loop._rig_run_lanes if (spec["needs"] == "none" and B > 1 and self.lanes) else self.loop._rig_run
         cfg = self._shared_config()
         base, row, sb, wb = _addr(block), B * 16, _addr(small), _addr(wide)
-        io = ABI.RigIo(*range(base, base + n_state * row, row), sb, wb)
+        io = ABI.RigIo(*_rows(base, n_state, row), sb, wb)
         at = base + n_state * row
-        ctl = ABI.Controller(ctrl=spec["code"], **dict(zip(registry.GAINS, range(at, at + n_gains * row, row))),
+        ctl = ABI.Controller(ctrl=spec["code"], **dict(zip(registry.GAINS, _rows(at, n_gains, row))),
                              alpha=float(getattr(controller, "alpha", 1.0)), c_ktt=float(controller.ktt),
                              c_N=1.0 if type(controller) is PID else float(controller.N),
                              v_limit=float(controller.v_limit), ctrl_reflected=base + (n_state + n_gains) * row,
