@@ -61,6 +61,24 @@ def _default_drive() -> dict:
 _DEFAULT_DRIVE = None
 
 
+_FILTER_COEFFICIENTS: dict = {}
+
+
+def filter_coefficient(cutoff, dt) -> float:
+    """laws.filter_coefficient (the generated law) for a cut-off (Hz) and a period (s), kept per
+    (cutoff, dt) of Python numbers (every controller and run computes the same few). Other
+    types (NumPy scalars, arrays) go to the law each time: their arithmetic may differ."""
+    if type(cutoff) in (float, int) and type(dt) in (float, int):
+        key = (cutoff, dt)
+        alpha = _FILTER_COEFFICIENTS.get(key)
+        if alpha is None:
+            if len(_FILTER_COEFFICIENTS) >= 256:
+                _FILTER_COEFFICIENTS.clear()
+            alpha = _FILTER_COEFFICIENTS[key] = laws.filter_coefficient(cutoff, dt)
+        return alpha
+    return laws.filter_coefficient(cutoff, dt)
+
+
 def joint_setpoint(robot: Robot, tool_point) -> np.ndarray:
     """Tool point (m) -> active joint set-point (rad) in the robot's working mode."""
     return robot.inverse_kinematics(tool_point)
@@ -93,7 +111,7 @@ class PID:
                                         derivative_cutoff=None if derivative_cutoff == FROM_DESCRIPTION else derivative_cutoff)
         self.kp, self.ki, self.kd = (np.asarray(g, float) for g in (kp, ki, kd))
         for name, g in (("kp", self.kp), ("ki", self.ki), ("kd", self.kd)):
-            if np.any(~np.isfinite(g)) or np.any(g < 0):
+            if not validation.all_finite_nonnegative(g):
                 raise ValueError(f"{name} must be finite and >= 0, got {g}")
         if not dt > 0:
             raise ValueError(f"dt must be > 0 s, got {dt}")
@@ -103,7 +121,7 @@ class PID:
         self.dt = float(dt)
         self.ktt = float(default["torque_to_voltage"] if torque_to_voltage is None else torque_to_voltage)
         self.v_limit = float(default["dac_range"] if v_limit is None else v_limit)
-        if not (np.isfinite(self.ktt) and self.ktt > 0 and np.isfinite(self.v_limit) and self.v_limit > 0):
+        if not (math.isfinite(self.ktt) and self.ktt > 0 and math.isfinite(self.v_limit) and self.v_limit > 0):
             raise ValueError(f"torque_to_voltage and v_limit must be positive, got {self.ktt!r}, {self.v_limit!r}")
         self._set_cutoff(default["derivative_cutoff"] if not self._given["cutoff"] else derivative_cutoff)
         self.integral = None
@@ -115,7 +133,7 @@ class PID:
             raise ValueError(f"derivative_cutoff must be a positive number of Hz, None or {FROM_DESCRIPTION!r}, "
                              f"got {cutoff!r}")
         self.derivative_cutoff = None if cutoff is None else float(cutoff)
-        self.alpha = float(laws.filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
+        self.alpha = float(filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
 
     def reset(self):
         self.integral = self.prev_error = self.d_filtered = None
@@ -286,7 +304,7 @@ class Registered:
 
     def _set_cutoff(self, cutoff) -> None:
         self.derivative_cutoff = None if cutoff is None else float(cutoff)
-        self.alpha = float(laws.filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
+        self.alpha = float(filter_coefficient(math.inf if cutoff is None else cutoff, self.dt))
 
     def reset(self):
         self.state = None
