@@ -30,6 +30,7 @@ import numpy as np
 from .defaults import DEFAULT_ACCEL, DEFAULT_SPEED
 from .dxf import DrawingError
 from .fit import DEFAULT_CONDITIONING, conditioning
+from ..inverse_dynamics import friction_feedforward, needed_torque
 
 __all__ = ["Limits", "Plan", "StreamedPlan", "tool_path", "time_parametrise", "joint_setpoints", "drive_torque", "friction_compensation", "drive_check",
            "plan"]
@@ -347,7 +348,7 @@ def friction_compensation(params, qd_ref, rate_band=2e-3):
     worse: the joint, once free, overshoots.)
     """
     qd_ref = np.asarray(qd_ref, float)
-    return np.asarray(params.viscous) * qd_ref + np.asarray(params.coulomb) * np.tanh(qd_ref / rate_band)
+    return friction_feedforward(params, qd_ref, np.tanh(qd_ref / rate_band))
 
 
 def drive_torque(robot, q, qd, qdd, friction=True, rate_band=1e-2):
@@ -356,13 +357,8 @@ def drive_torque(robot, q, qd, qdd, friction=True, rate_band=1e-2):
     Friction (viscous and Coulomb, from the description: :func:`friction_compensation`) is
     included with ``friction``; sign(q') is smoothed as tanh(q' / rate_band).
     """
-    P = robot.parameters
-    M, bias = robot.reduced_terms(q, qd)
-    M = M + (P.gear_ratio**2 * P.rotor_inertia) * np.eye(2)
-    tau = np.einsum("...ij,...j->...i", M, qdd) + bias
-    if friction:
-        tau = tau + friction_compensation(P, qd, rate_band)
-    return tau
+    qd = np.asarray(qd, float)
+    return needed_torque(robot, q, qd, qdd, np.tanh(qd / rate_band) if friction else None)
 
 
 def drive_check(robot, tau, headroom):

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import FivebarError
+from ..inverse_dynamics import needed_torque
 
 __all__ = ["Excitation", "design_excitation", "ExcitationError", "identification_columns", "links_detached",
            "drive_torque_model",
@@ -134,11 +135,8 @@ def identification_columns(robot, q, qd, qdd, sign=None) -> np.ndarray:
 def drive_torque_model(robot, q, qd, qdd, smooth: bool = True) -> np.ndarray:
     """Joint torques (n, 2) N m the description says the motion needs: the model, the
     reflected rotor inertia and the joint friction (Coulomb smoothed when ``smooth``)."""
-    P = robot.parameters
-    M, bias = robot.reduced_terms(q, qd)
-    tau = np.einsum("nij,nj->ni", M, qdd) + bias + P.gear_ratio**2 * P.rotor_inertia * qdd
-    sgn = np.tanh(qd / RATE_BAND) if smooth else np.sign(qd)
-    return tau + np.asarray(P.viscous) * qd + np.asarray(P.coulomb) * sgn
+    qd = np.asarray(qd, float)
+    return needed_torque(robot, q, qd, qdd, np.tanh(qd / RATE_BAND) if smooth else np.sign(qd))
 
 
 def _joint_limits(robot, margin):
