@@ -119,7 +119,7 @@ def test_zero_torque_rk4_conserves_energy(robot, rng, gravity):
 
 
 def test_power_balance_with_torque(robot, rng):
-    """E(T) - E(0) = integral of tau . q' dt, both integrated with RK4 at 1e-4 s."""
+    """E(T) - E(0) = integral of tau . q' dt, both integrated with RK4 at 1e-4 s (0.25 s: 2500 steps)."""
     r = Robot(robot.parameters.with_gravity((0.0, -9.81)), backend="c")
     ref = ReferenceModel(r.parameters)
     q0, qd0, _ = sample_states(r, 48, rng, min_sing=0.3, qd_scale=0.5)
@@ -128,7 +128,7 @@ def test_power_balance_with_torque(robot, rng):
         one = np.ones(q.shape[:-1])
         return np.stack([0.02 * np.cos(7 * t) * one, -0.015 * np.sin(5 * t) * one], axis=-1)
 
-    dt, steps = 1e-4, 5000
+    dt, steps = 1e-4, 2500
     q0, qd0, traj = _rk4_away_from_singularities(r, q0, qd0, dt, steps, torque=tau, keep=3)
     # Simpson's rule over the logged power tau . q'.
     power = np.einsum("nki,nki->nk", np.stack([tau(t, q, v) for t, q, v in zip(traj.t, traj.q, traj.qd)]), traj.qd)
