@@ -21,7 +21,7 @@ help:
 	@echo "make check-rig-doc    fail when docs/rig.md is not what its committed record renders"
 	@echo "make wheel-check      build the wheel, install it (not editable) in a fresh venv, run the CLI and README from it"
 	@echo "make hil-doc          measure the emulated HIL board's clock (bench/hil.py, ~3 min) into docs/hil_timing.json and docs/hil.md"
-	@echo "make docs             re-render the measured numbers of docs/ and README from their records (after make demo: the house too)"
+	@echo "make docs             re-render the measured numbers of docs/ and README from their records (the house of make demo drawn afresh, ~5 s)"
 	@echo "make check-docs       fail when docs/rig.md, python-control.md, singularity.md, hil.md, identification.md or README's measured numbers differ from their records"
 	@echo "make first-run        time a fresh clone's make demo (twice) and make test into bench/first_run.json (tens of minutes)"
 	@echo "make bench            benchmarks; figures written to out/bench/results.json (bench/results.json is the committed record); reports missed targets, exits 0"
@@ -107,9 +107,11 @@ bench: $(STAMP)
 	$(VPY) bench/run.py --out out/bench/results.json
 
 # The measured numbers of docs/ and the README from their committed records (runtime/docrecords.py):
-# python-control's, and -- after `make demo` -- the house of $(OUT)/drawing.
+# python-control's, and the house of `make demo` drawn here and now by the same command (~5 s):
+# a house left in $(OUT)/drawing by an older checkout would record that checkout's figures.
 docs: $(STAMP)
-	$(VPY) -m fivebar.runtime.docrecords --write $(if $(wildcard $(OUT)/drawing/summary.json),--house $(OUT)/drawing)
+	$(VENV)/bin/fivebar draw examples/drawings/house.dxf --true-size --out out/docs-house
+	$(VPY) -m fivebar.runtime.docrecords --write --house out/docs-house
 
 check-docs: $(STAMP)
 	$(VPY) -m fivebar.runtime.rigdoc --check

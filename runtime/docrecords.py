@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .rigdoc import without_wall_clock
+from .rigdoc import WALL_CLOCK_FIELDS, without_wall_clock
 from .docblock import report, splice
 
 __all__ = ["python_control_record", "render_python_control", "render_house_sentence", "render_first_run",
@@ -44,6 +44,8 @@ PYTHON_CONTROL_DOC = DOCS / "python-control.md"
 PYTHON_CONTROL_RECORD = DOCS / "python_control.json"
 HOUSE_RECORD = DOCS / "drawing_house.json"
 HOUSE_PICTURE = DOCS / "drawing_house.png"
+#: A drawing summary's wall-clock fields besides the demo's: the ordering's times.
+HOUSE_WALL_CLOCK = WALL_CLOCK_FIELDS | {"wall_s", "two_opt_s"}
 FIRST_RUN_RECORD = ROOT / "bench" / "first_run.json"
 README = ROOT / "README.md"
 
@@ -213,7 +215,7 @@ def write(house: Path | None = None, python_control: bool = True) -> list[Path]:
         written.append(PYTHON_CONTROL_RECORD)
     if house is not None:
         summary = json.loads((Path(house) / "summary.json").read_text(encoding="utf-8"))
-        HOUSE_RECORD.write_text(_text(without_wall_clock(summary)), encoding="utf-8")
+        HOUSE_RECORD.write_text(_text(without_wall_clock(summary, HOUSE_WALL_CLOCK)), encoding="utf-8")
         shutil.copyfile(Path(house) / "drawing.png", HOUSE_PICTURE)
         written += [HOUSE_RECORD, HOUSE_PICTURE]
     record = json.loads(PYTHON_CONTROL_RECORD.read_text(encoding="utf-8"))
@@ -241,7 +243,7 @@ def check() -> list[str]:
         problems.append("docs/python-control.md: the numbers section is not what docs/python_control.json renders")
     readme = README.read_text(encoding="utf-8")
     house = json.loads(HOUSE_RECORD.read_text(encoding="utf-8"))
-    if HOUSE_RECORD.read_text(encoding="utf-8") != _text(without_wall_clock(house)):
+    if HOUSE_RECORD.read_text(encoding="utf-8") != _text(without_wall_clock(house, HOUSE_WALL_CLOCK)):
         problems.append("docs/drawing_house.json holds wall-clock fields or is not in its canonical form")
     found = HOUSE_SENTENCE.findall(readme)
     if found != [house_numbers(house)]:

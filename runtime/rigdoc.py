@@ -83,12 +83,13 @@ def _context(s: dict) -> dict:
 WALL_CLOCK_FIELDS = frozenset({"seconds", "wall_time_s"})
 
 
-def without_wall_clock(value):
-    """``value`` (a parsed summary) without the :data:`WALL_CLOCK_FIELDS`, at any depth."""
+def without_wall_clock(value, fields=WALL_CLOCK_FIELDS):
+    """``value`` (a parsed summary) without the wall-clock ``fields`` (default
+    :data:`WALL_CLOCK_FIELDS`), at any depth."""
     if isinstance(value, dict):
-        return {k: without_wall_clock(v) for k, v in value.items() if k not in WALL_CLOCK_FIELDS}
+        return {k: without_wall_clock(v, fields) for k, v in value.items() if k not in fields}
     if isinstance(value, list):
-        return [without_wall_clock(v) for v in value]
+        return [without_wall_clock(v, fields) for v in value]
     return value
 
 
