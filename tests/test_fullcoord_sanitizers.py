@@ -19,7 +19,8 @@ def test_fullcoord_loop_is_sanitizer_clean(tmp_path):
     qt = robot.full_coordinates(np.radians([120.0, 60.0]))
     qtd = robot.gamma(np.radians([120.0, 60.0])) @ [1.0, -0.5]
     exe = tmp_path / "fullcoord_driver"
-    cmd = ["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1", "-g",
+    # -g1: line tables, so the reports name file:line (full -g cost GCC ~35 s of variable tracking).
+    cmd = ["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1", "-g1",
            "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer",
            f"-DPSI12={float(qt[2])!r}", f"-DPSI22={float(qt[3])!r}",
            f"-DDPSI12={float(qtd[2])!r}", f"-DDPSI22={float(qtd[3])!r}",

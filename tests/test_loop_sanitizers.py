@@ -16,7 +16,8 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler on PATH (install gcc, or set CC)")
 def test_generated_loop_is_sanitizer_clean_and_warning_free(tmp_path):
     exe = tmp_path / "loop_driver"
-    cmd = ["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1", "-g",
+    # -g1: line tables, so the reports name file:line (full -g cost GCC ~35 s of variable tracking).
+    cmd = ["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1", "-g1",
            "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer",
            "-I", str(ROOT / "generated"), str(ROOT / "tests" / "c" / "loop_driver.c"), "-o", str(exe), "-lm"]
     build = subprocess.run(cmd, capture_output=True, text=True)

@@ -142,7 +142,8 @@ def test_generated_c_is_sanitizer_clean_on_hostile_inputs(robot, tmp_path):
     out-of-workspace states: no report, and the statuses the NumPy backend gives."""
     gen = GENERATED
     exe = tmp_path / "standalone_san"
-    cmd = ["cc", "-std=c99", "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+    # -g1: line tables, so the reports name file:line (full -g: GCC's variable tracking, slow).
+    cmd = ["cc", "-std=c99", "-O1", "-g1", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
            "-I", str(gen), str(Path(__file__).parent / "c" / "standalone.c"), str(gen / "physical_model.c"),
            "-o", str(exe), "-lm"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
