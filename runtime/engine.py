@@ -34,6 +34,12 @@ def _ptr(a: np.ndarray) -> int:
 _CHAR = ctypes.c_char
 
 
+def _any_failed(status: np.ndarray) -> bool:
+    """Whether a run's status array holds a failure: a list's any() for a few runs (no NumPy
+    reduction's overhead), the array's own for many."""
+    return any(status.tolist()) if status.size <= 16 else bool(status.any())
+
+
 def _addr(a: np.ndarray) -> int:
     """The address of a C-contiguous array's data: through the buffer protocol for a writeable,
     non-empty one (~1 us a call instead of the ~2 us of ``a.ctypes.data``), else ctypes."""
@@ -189,7 +195,7 @@ class LoopEngine:
         self._ideal(B, ctypes.byref(cfg), ctypes.byref(io))
         t_log = keep * dt
         q_log, qd_log, tau_log = (a.reshape((n_log,) + shape) for a in (q_log, qd_log, tau_log))
-        if not (any(status.tolist()) if B <= 16 else status.any()):
+        if not _any_failed(status):
             return Trajectory(t_log, q_log, qd_log, tau_log)
         n = int(last_row.max()) + 1 if status.all() else n_log
         status_b = status.reshape(batch)
@@ -419,7 +425,7 @@ class CRigEngine:
         rig.t += n * dt
         t = keep * dt
         traj = Trajectory(t, q_log, qd_log, u_log)
-        if (any(status.tolist()) if B <= 16 else status.any()):
+        if _any_failed(status):
             first = int(np.argmax(status != 0))
             k = int(failed_at[first])
             where = tuple(int(i) for i in np.unravel_index(first, rig.batch)) if rig.batch else ()
