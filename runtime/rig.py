@@ -101,11 +101,17 @@ def _keep_template(rig, key) -> None:
     state = {k: v for k, v in rig.__dict__.items() if k not in _ROBOTS_OWN}
     if not all(isinstance(v, _KEEPABLE) or callable(v) for v in state.values()):
         return
-    known = _TEMPLATES.setdefault(rig.robot, {})
-    if len(known) >= _MAX_TEMPLATES:
+    _remember(_TEMPLATES, rig.robot, key, (rig.robot.parameters, rig.robot._backend,
+                                            {k: v.copy() if type(v) is np.ndarray else v for k, v in state.items()}),
+              _MAX_TEMPLATES)
+
+
+def _remember(cache, robot, key, value, limit: int) -> None:
+    """cache[robot][key] = value, the robot's entries cleared first when ``limit`` are held."""
+    known = cache.setdefault(robot, {})
+    if len(known) >= limit:
         known.clear()
-    known[key] = (rig.robot.parameters, rig.robot._backend, {k: v.copy() if type(v) is np.ndarray else v
-                                                            for k, v in state.items()})
+    known[key] = value
 
 
 #: Start poses found in the workspace, per robot: key (backend, parameters, assembly, stop
@@ -286,10 +292,7 @@ class Rig:
         # The entry holds the backend it names by id (so that id cannot be another's meanwhile).
         if known is None or known.get(key) is not robot._backend:
             self._check_workspace()
-            known = _CLEAR_STARTS.setdefault(robot, {})
-            if len(known) >= _MAX_CLEAR_STARTS:
-                known.clear()
-            known[key] = robot._backend
+            _remember(_CLEAR_STARTS, robot, key, robot._backend, _MAX_CLEAR_STARTS)
         if self.joint_limits is not None:
             lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
             if np.any((self.q < lo) | (self.q > hi)):
